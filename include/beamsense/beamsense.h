@@ -63,6 +63,7 @@ enum {
   /* beamsense_solve's own outcomes (the frame was processed; see beamsense_summary): */
   BEAMSENSE_NON_FINITE_INPUT = 1, /* a reading is NaN or Inf: v, w, phi are NaN */
   BEAMSENSE_WRONG_SIZE = 2,       /* the frame does not have the model's channel count */
+  BEAMSENSE_IMPLAUSIBLE_INPUT = 3, /* a finite reading beyond max_abs_strain: v, w, phi are NaN */
   /* errors (nothing was done): */
   BEAMSENSE_E_NULL_ARGUMENT = 10,    /* a required pointer (handle, array, out-parameter) is NULL */
   BEAMSENSE_E_BUFFER_TOO_SMALL = 11, /* an output array or string buffer is too small */

@@ -199,6 +199,7 @@ void init_model(py::module_& m) {
   py::enum_<SolveStatus>(m, "SolveStatus", "Per-frame status (the `status` codes of reconstruct_batch).")
       .value("ok", SolveStatus::ok)
       .value("non_finite_input", SolveStatus::non_finite_input, "a reading was NaN or Inf: shape set to NaN")
+      .value("implausible_input", SolveStatus::implausible_input, "a finite reading beyond max_abs_strain: shape set to NaN")
       .value("wrong_size", SolveStatus::wrong_size);
 
   py::class_<Conditioning>(m, "Conditioning",

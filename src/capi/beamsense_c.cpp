@@ -179,6 +179,7 @@ const char* beamsense_status_string(int status) {
   switch (status) {
     case BEAMSENSE_OK: return "ok";
     case BEAMSENSE_NON_FINITE_INPUT: return "a reading is NaN or Inf: the shape is NaN";
+    case BEAMSENSE_IMPLAUSIBLE_INPUT: return "a reading is beyond the plausible strain (max_abs_strain): the shape is NaN";
     case BEAMSENSE_WRONG_SIZE: return "the frame does not have the model's channel count: the shape is NaN";
     case BEAMSENSE_E_NULL_ARGUMENT: return "a required argument is NULL";
     case BEAMSENSE_E_BUFFER_TOO_SMALL: return "an output buffer is too small";
@@ -347,6 +348,7 @@ int beamsense_solve(const beamsense_model* model, beamsense_workspace* workspace
     case beamsense::SolveStatus::ok: status = BEAMSENSE_OK; break;
     case beamsense::SolveStatus::non_finite_input: status = BEAMSENSE_NON_FINITE_INPUT; break;
     case beamsense::SolveStatus::wrong_size: status = BEAMSENSE_WRONG_SIZE; break;
+    case beamsense::SolveStatus::implausible_input: status = BEAMSENSE_IMPLAUSIBLE_INPUT; break;
   }
   if (summary != nullptr) {
     summary->status = status;
@@ -355,12 +357,13 @@ int beamsense_solve(const beamsense_model* model, beamsense_workspace* workspace
     summary->axial_residual = s.axial_residual;
     summary->curvature_residual = s.curvature_residual;
   }
-  if (status == BEAMSENSE_NON_FINITE_INPUT) {
+  if (status == BEAMSENSE_NON_FINITE_INPUT || status == BEAMSENSE_IMPLAUSIBLE_INPUT) {
     const auto bad = static_cast<std::size_t>(s.bad_channel);
     workspace_fail(workspace, status, [&](MessageWriter& out) {
       out << "beamsense_solve: channel " << bad << " '"
           << (bad < model->channel_names.size() ? model->channel_names[bad].c_str() : "?")
-          << "' is NaN or Inf; the shape is NaN";
+          << (status == BEAMSENSE_NON_FINITE_INPUT ? "' is NaN or Inf" : "' is beyond max_abs_strain")
+          << "; the shape is NaN";
     });
   } else if (status == BEAMSENSE_WRONG_SIZE) {
     workspace_fail(workspace, status, [&](MessageWriter& out) {

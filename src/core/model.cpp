@@ -65,6 +65,9 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
       throw InputError(fmt::format("output point xi = {} m is outside the beam [0, {}] m", x, L));
   if (options.integration_order != 2 && options.integration_order != 4)
     throw InputError(fmt::format("integration_order must be 2 or 4, got {}", options.integration_order));
+  if (!(options.max_abs_strain > 0.0))
+    throw InputError(fmt::format("max_abs_strain must be a positive strain (or infinity to turn the check off), got {}",
+                                 options.max_abs_strain));
   if (options.integration_steps < 1)
     throw InputError(fmt::format("integration_steps must be >= 1, got {}", options.integration_steps));
 

@@ -59,6 +59,7 @@ const char* to_string(SolveStatus status) {
     case SolveStatus::ok: return "ok";
     case SolveStatus::non_finite_input: return "a reading is NaN or Inf: frame not reconstructed";
     case SolveStatus::wrong_size: return "frame size does not match the model's channel count";
+    case SolveStatus::implausible_input: return "a reading is beyond the plausible strain (max_abs_strain): frame not reconstructed";
   }
   return "unknown status";
 }
@@ -379,6 +380,12 @@ SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::
   for (Eigen::Index c = 0; c < ch.size(); ++c) {
     if (!std::isfinite(ch[c])) {
       sum.status = SolveStatus::non_finite_input;
+      sum.bad_channel = static_cast<int>(c);
+      fill_nan(ws.shape);
+      return sum;
+    }
+    if (std::abs(ch[c]) > m.options.max_abs_strain) {
+      sum.status = SolveStatus::implausible_input;
       sum.bad_channel = static_cast<int>(c);
       fill_nan(ws.shape);
       return sum;

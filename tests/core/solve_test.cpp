@@ -243,6 +243,15 @@ TEST(Solve, FlagsNonFiniteReadingsAndWrongSizes) {
     EXPECT_TRUE(ws.shape.v.array().isNaN().all());
     EXPECT_TRUE(ws.shape.phi.array().isNaN().all());
   }
+  // Issue 11: a finite 1e308 overflowed the solve into NaN shapes reported as ok.
+  for (double bad : {1e308, -1e308, 1.0000001}) {
+    Eigen::VectorXd b = ch;
+    b[5] = bad;
+    const SolveSummary s = solve(model, ws, b);
+    EXPECT_EQ(s.status, SolveStatus::implausible_input) << bad;
+    EXPECT_EQ(s.bad_channel, 5);
+    EXPECT_TRUE(ws.shape.w.array().isNaN().all());
+  }
   Eigen::VectorXd short_frame = ch.head(ch.size() - 1);
   EXPECT_EQ(solve(model, ws, short_frame).status, SolveStatus::wrong_size);
   // And it recovers on the next good frame.

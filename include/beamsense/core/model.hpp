@@ -48,6 +48,10 @@ struct ModelOptions {
   /// Order of the exact kinematics' scheme: 2 (midpoint curvature, exact exponential step) or
   /// 4 (Magnus on Simpson's nodes, twice the curvature samples and a dearer step; docs/method.md).
   int integration_order = 2;
+  /// A finite reading with |value| above this is implausible (garbage such as 1e308 would
+  /// overflow the solve into NaN): the frame gets SolveStatus::implausible_input. Strain,
+  /// dimensionless; > 0 (infinity turns the check off).
+  double max_abs_strain = 1.0;
   /// Singular values below rank_tolerance * largest are treated as zero.
   double rank_tolerance = 1e-10;
 };

@@ -12,13 +12,14 @@ enum class SolveStatus {
   ok = 0,
   non_finite_input,  ///< a reading was NaN or Inf: the shape is set to NaN, never propagated silently
   wrong_size,        ///< the frame does not have model.n_channels values
+  implausible_input, ///< a finite reading beyond ModelOptions::max_abs_strain: shape set to NaN
 };
 
 const char* to_string(SolveStatus status);
 
 struct SolveSummary {
   SolveStatus status = SolveStatus::ok;
-  int bad_channel = -1;              ///< first non-finite channel (canonical index), or -1
+  int bad_channel = -1;              ///< first non-finite or implausible channel (canonical index), or -1
   double torsion_residual = 0.0;     ///< ||A_t q - gamma|| (engineering shear strain)
   double axial_residual = 0.0;       ///< max over stations of ||D_s p_s - (eps_s - R^2 T_s)||
   double curvature_residual = 0.0;   ///< ||N r - kappa|| over both directions [1/m]
