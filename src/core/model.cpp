@@ -8,40 +8,15 @@
 #include <fmt/format.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/core/exclusion.hpp"
+#include "pinv.hpp"
 
 namespace beamsense {
 
 namespace {
 
-/// Pseudo-inverse through the SVD: singular values below tol * largest are dropped
-/// (minimum-norm least squares). Returns rank and condition number of what is kept.
-struct Pinv {
-  Eigen::MatrixXd matrix;
-  int rank = 0;
-  double condition = 0.0;
-};
-
-Pinv pseudo_inverse(const Eigen::MatrixXd& a, double tol) {
-  Pinv p;
-  p.matrix = Eigen::MatrixXd::Zero(a.cols(), a.rows());
-  if (a.size() == 0) return p;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& s = svd.singularValues();
-  const double smax = s.size() ? s[0] : 0.0;
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(s.size());
-  double smin = smax;
-  for (Eigen::Index i = 0; i < s.size(); ++i) {
-    if (smax > 0.0 && s[i] > tol * smax) {
-      inv[i] = 1.0 / s[i];
-      smin = s[i];
-      ++p.rank;
-    }
-  }
-  const Eigen::Index k = s.size();
-  p.matrix = svd.matrixV().leftCols(k) * inv.asDiagonal() * svd.matrixU().leftCols(k).transpose();
-  p.condition = p.rank > 0 ? smax / smin : std::numeric_limits<double>::infinity();
-  return p;
-}
+using detail::Pinv;
+using detail::pseudo_inverse;
 
 int mode_count(const std::shared_ptr<const ModeSet>& m) { return m ? m->count() : 0; }
 
@@ -283,6 +258,17 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
       }
     }
   }
+
+  // ---- stage residual layout and the precomputed exclusion plans (docs/faults.md) ----
+  m.axial_offset.resize(static_cast<std::size_t>(S));
+  int offset = rows_t;
+  for (int s = 0; s < S; ++s) {
+    m.axial_offset[static_cast<std::size_t>(s)] = offset;
+    offset += static_cast<int>(m.axial_channel[static_cast<std::size_t>(s)].size());
+  }
+  m.curvature_offset = offset;
+  m.n_residuals = offset + 2 * S;
+  m.exclusion_plans = standard_exclusion_plans(m);
 
   // Always-on invariants (bugs, not input): every matrix matches its counts.
   if (m.At_pinv.rows() != m.n_torsion || m.Nv_pinv.rows() != m.n_chordwise || m.Nw_pinv.rows() != m.n_flapwise ||

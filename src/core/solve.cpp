@@ -1,5 +1,7 @@
 #include "beamsense/core/solve.hpp"
 
+#include "beamsense/core/exclusion.hpp"
+
 #include <cassert>
 
 #include <cmath>
@@ -85,6 +87,9 @@ Workspace::Workspace(const Model& m) {
   r_w = Eigen::VectorXd::Zero(m.n_flapwise);
   axial = Eigen::VectorXd::Zero(m.max_axial);
   axial_fit = axial;
+  common_scratch = Eigen::VectorXd::Zero(S);
+  residual = Eigen::VectorXd::Zero(m.n_residuals);
+  excluded_scratch.reserve(static_cast<std::size_t>(m.n_channels));
   const auto samples = static_cast<Eigen::Index>(m.grid_dtheta.size());  // midpoints, or nodes + midpoints
   grid_ddv = grid_ddw = grid_phi = grid_dphi = grid_stretch = Eigen::VectorXd::Zero(samples);
   grid_a_eta = grid_a_zeta = grid_ddv;
@@ -99,6 +104,9 @@ bool Workspace::fits(const Model& m) const noexcept {
     if (v->size() != S) return false;
   for (const Eigen::VectorXd* v : {&grid_ddv, &grid_ddw, &grid_phi, &grid_dphi, &grid_stretch, &grid_a_eta, &grid_a_zeta})
     if (v->size() != samples) return false;
+  if (common_scratch.size() != S || residual.size() != m.n_residuals ||
+      excluded_scratch.capacity() < static_cast<std::size_t>(m.n_channels))
+    return false;
   return gamma.size() == static_cast<Eigen::Index>(m.shear_channel.size()) && torsion_fit.size() == gamma.size() &&
          q.size() == m.n_torsion && r_v.size() == m.n_chordwise && r_w.size() == m.n_flapwise &&
          axial.size() == m.max_axial && axial_fit.size() == m.max_axial;
@@ -365,8 +373,39 @@ void integrate_exact_midpoint(const Model& m, Workspace& ws) {
 
 }  // namespace
 
+namespace {
+
+/// Failed readings (NaN, Inf, beyond max_abs_strain) of channels `plan` keeps: the first
+/// one's status and index, and ws.excluded_scratch = the plan's exclusions plus all of
+/// them, sorted. Returns SolveStatus::ok when there is none.
+SolveStatus failed_readings(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
+                            const ExclusionPlan* plan, int& first_bad) noexcept {
+  SolveStatus status = SolveStatus::ok;
+  std::vector<int>& set = ws.excluded_scratch;
+  set.clear();
+  std::size_t next = 0;  // walks plan->excluded alongside c
+  for (Eigen::Index c = 0; c < ch.size(); ++c) {
+    const int ci = static_cast<int>(c);
+    if (plan && next < plan->excluded.size() && plan->excluded[next] == ci) {
+      set.push_back(ci);  // capacity n_channels: no allocation
+      ++next;
+      continue;
+    }
+    const bool finite = std::isfinite(ch[c]);
+    if (finite && std::abs(ch[c]) <= m.options.max_abs_strain) continue;
+    if (status == SolveStatus::ok) {
+      status = finite ? SolveStatus::implausible_input : SolveStatus::non_finite_input;
+      first_bad = ci;
+    }
+    set.push_back(ci);
+  }
+  return status;
+}
+
+}  // namespace
+
 SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
-                   double time) noexcept {
+                   double time, const ExclusionPlan* plan) noexcept {
   assert(ws.fits(m) && "solve: the workspace was made from another model");
   BEAMSENSE_NO_MALLOC_SCOPE;
   SolveSummary& sum = ws.summary;
@@ -377,30 +416,49 @@ SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::
     fill_nan(ws.shape);
     return sum;
   }
-  for (Eigen::Index c = 0; c < ch.size(); ++c) {
-    if (!std::isfinite(ch[c])) {
-      sum.status = SolveStatus::non_finite_input;
-      sum.bad_channel = static_cast<int>(c);
+  int bad = -1;
+  const SolveStatus failed = failed_readings(m, ws, ch, plan, bad);
+  if (failed != SolveStatus::ok) {
+    sum.bad_channel = bad;
+    const ExclusionPlan* cover =
+        m.options.exclude_failed_channels ? find_exclusion_plan(m, ws.excluded_scratch) : nullptr;
+    if (cover == nullptr) {
+      sum.status = failed;
+      sum.excluded = static_cast<int>(ws.excluded_scratch.size());
       fill_nan(ws.shape);
       return sum;
     }
-    if (std::abs(ch[c]) > m.options.max_abs_strain) {
-      sum.status = SolveStatus::implausible_input;
-      sum.bad_channel = static_cast<int>(c);
-      fill_nan(ws.shape);
-      return sum;
-    }
+    plan = cover;
   }
+  sum.plan = plan;
+  if (plan) {
+    sum.excluded = static_cast<int>(plan->excluded.size());
+    sum.dropped_modes = plan->dropped_modes(m.n_torsion, m.n_chordwise, m.n_flapwise);
+  }
+  const Eigen::MatrixXd& At_pinv = plan ? plan->At_pinv : m.At_pinv;
+  const Eigen::MatrixXd& Nv_pinv = plan ? plan->Nv_pinv : m.Nv_pinv;
+  const Eigen::MatrixXd& Nw_pinv = plan ? plan->Nw_pinv : m.Nw_pinv;
+  Eigen::VectorXd& res = ws.residual;
 
   // ---- 1. torsion (eq. 2.20): q = A_t^+ gamma ---------------------------------
-  for (Eigen::Index i = 0; i < ws.gamma.size(); ++i) ws.gamma[i] = ch[m.shear_channel[static_cast<std::size_t>(i)]];
+  // A left-out reading is never read (it may be NaN): its row is zero.
+  const auto rows_t = ws.gamma.size();
+  if (plan) {
+    for (Eigen::Index i = 0; i < rows_t; ++i)
+      ws.gamma[i] = plan->shear_weight[i] > 0.0 ? ch[m.shear_channel[static_cast<std::size_t>(i)]] : 0.0;
+  } else {
+    for (Eigen::Index i = 0; i < rows_t; ++i) ws.gamma[i] = ch[m.shear_channel[static_cast<std::size_t>(i)]];
+  }
   if (m.n_torsion > 0) {
-    ws.q.noalias() = m.At_pinv * ws.gamma;
+    ws.q.noalias() = At_pinv * ws.gamma;
     ws.torsion_fit.noalias() = m.At * ws.q;
-    sum.torsion_residual = (ws.torsion_fit - ws.gamma).norm();
+    res.head(rows_t) = ws.torsion_fit - ws.gamma;
+    if (plan) res.head(rows_t).array() *= plan->shear_weight.array();
+    sum.torsion_residual = res.head(rows_t).norm();
     ws.phi_station.noalias() = m.torsion_station * ws.q;
     ws.dphi_station.noalias() = m.dtorsion_station * ws.q;
   } else {
+    res.head(rows_t).setZero();
     ws.phi_station.setZero();
     ws.dphi_station.setZero();
   }
@@ -408,36 +466,57 @@ SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::
   // ---- 2. per-station axial problem with the 2nd-order correction (eq. 2.13) --
   double worst = 0.0;
   for (int s = 0; s < m.n_stations; ++s) {
-    const auto& idx = m.axial_channel[static_cast<std::size_t>(s)];
+    const auto su = static_cast<std::size_t>(s);
+    const auto& idx = m.axial_channel[su];
     const auto ms = static_cast<Eigen::Index>(idx.size());
     const double dphi = ws.dphi_station[s];
     const double T = m.dtheta_station[s] * dphi + 0.5 * dphi * dphi;
-    const Eigen::VectorXd& r2 = m.radius2[static_cast<std::size_t>(s)];
-    for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T;
-    const Eigen::Vector3d p = m.D_pinv[static_cast<std::size_t>(s)] * ws.axial.head(ms);
-    ws.axial_fit.head(ms).noalias() = m.D[static_cast<std::size_t>(s)] * p;
-    worst = std::max(worst, (ws.axial_fit.head(ms) - ws.axial.head(ms)).norm());
+    const Eigen::VectorXd& r2 = m.radius2[su];
+    auto r = res.segment(m.axial_offset[su], ms);
+    Eigen::Vector3d p;
+    if (plan) {
+      const Eigen::VectorXd& w = plan->axial_weight[su];
+      for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = w[k] > 0.0 ? ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T : 0.0;
+      p = plan->D_pinv[su] * ws.axial.head(ms);
+      ws.axial_fit.head(ms).noalias() = m.D[su] * p;
+      r = (ws.axial_fit.head(ms) - ws.axial.head(ms)).cwiseProduct(w);
+    } else {
+      for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T;
+      p = m.D_pinv[su] * ws.axial.head(ms);
+      ws.axial_fit.head(ms).noalias() = m.D[su] * p;
+      r = ws.axial_fit.head(ms) - ws.axial.head(ms);
+    }
     // [a_eta, a_zeta] = R_b [v'', w'']  =>  [v'', w''] = R_b^T [a_eta, a_zeta], b = theta + phi.
     const double b = m.theta_station[s] + ws.phi_station[s];
     const double c = std::cos(b), sn = std::sin(b);
     ws.common_strain[s] = p[0];
     ws.kappa_v[s] = c * p[1] - sn * p[2];
     ws.kappa_w[s] = sn * p[1] + c * p[2];
+    worst = std::max(worst, r.norm());
   }
   sum.axial_residual = worst;
+  if (plan && plan->common_interpolation.size() > 0) {
+    ws.common_scratch = ws.common_strain;
+    ws.common_strain.noalias() = plan->common_interpolation * ws.common_scratch;
+  }
 
   // ---- 3. bending fit (eq. 2.16): r = N^+ kappa --------------------------------
-  double cres = 0.0;
-  if (m.n_chordwise > 0) {
-    ws.r_v.noalias() = m.Nv_pinv * ws.kappa_v;
-    ws.station_fit.noalias() = m.Nv * ws.r_v;
-    cres += (ws.station_fit - ws.kappa_v).squaredNorm();
-  }
-  if (m.n_flapwise > 0) {
-    ws.r_w.noalias() = m.Nw_pinv * ws.kappa_w;
-    ws.station_fit.noalias() = m.Nw * ws.r_w;
-    cres += (ws.station_fit - ws.kappa_w).squaredNorm();
-  }
+  const int S = m.n_stations;
+  auto curvature = [&](const Eigen::MatrixXd& N, const Eigen::MatrixXd& pinv, Eigen::VectorXd& r,
+                       const Eigen::VectorXd& kappa, int n, Eigen::Index offset) {
+    auto out = res.segment(offset, S);
+    if (n == 0) {
+      out.setZero();
+      return 0.0;
+    }
+    r.noalias() = pinv * kappa;
+    ws.station_fit.noalias() = N * r;
+    out = ws.station_fit - kappa;
+    if (plan) out.array() *= plan->station_weight.array();
+    return out.squaredNorm();
+  };
+  const double cres = curvature(m.Nv, Nv_pinv, ws.r_v, ws.kappa_v, m.n_chordwise, m.curvature_offset) +
+                      curvature(m.Nw, Nw_pinv, ws.r_w, ws.kappa_w, m.n_flapwise, m.curvature_offset + S);
   sum.curvature_residual = std::sqrt(cres);
 
   // ---- 4. shape at the model's points -------------------------------------------

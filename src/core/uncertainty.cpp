@@ -67,7 +67,7 @@ ShapeJacobian shape_jacobian(const Model& m, const Eigen::Ref<const Eigen::Vecto
 }
 
 ShapeJacobian numerical_shape_jacobian(const Model& m, const Eigen::Ref<const Eigen::VectorXd>& ch,
-                                       double relative_step) {
+                                       double relative_step, const ExclusionPlan* plan) {
   check_channels(m, ch, "numerical_shape_jacobian");
   const int C = m.n_channels, P = m.n_points();
   ShapeJacobian J{Eigen::MatrixXd(P, C), Eigen::MatrixXd(P, C), Eigen::MatrixXd(P, C)};
@@ -77,10 +77,10 @@ ShapeJacobian numerical_shape_jacobian(const Model& m, const Eigen::Ref<const Ei
   for (int c = 0; c < C; ++c) {
     const double h = relative_step * std::max(std::abs(ch[c]), scale);
     x[c] = ch[c] + h;
-    solve(m, ws, x);
+    solve(m, ws, x, 0.0, plan);
     const Eigen::VectorXd vp = ws.shape.v, wp = ws.shape.w, pp = ws.shape.phi;
     x[c] = ch[c] - h;
-    solve(m, ws, x);
+    solve(m, ws, x, 0.0, plan);
     J.v.col(c) = (vp - ws.shape.v) / (2.0 * h);
     J.w.col(c) = (wp - ws.shape.w) / (2.0 * h);
     J.phi.col(c) = (pp - ws.shape.phi) / (2.0 * h);

@@ -52,6 +52,10 @@ struct ModelOptions {
   /// overflow the solve into NaN): the frame gets SolveStatus::implausible_input. Strain,
   /// dimensionless; > 0 (infinity turns the check off).
   double max_abs_strain = 1.0;
+  /// A NaN, Inf or implausible reading drops its channel for that frame (solved with the
+  /// precomputed plan that leaves it out, docs/faults.md) instead of blanking the frame, when
+  /// the model has such a plan. Off: the frame is reported non-finite/implausible (NaN shape).
+  bool exclude_failed_channels = true;
   /// Singular values below rank_tolerance * largest are treated as zero.
   double rank_tolerance = 1e-10;
 };
@@ -63,6 +67,30 @@ struct Conditioning {
   double chordwise = 0.0;              ///< of N_v (stations x chordwise modes)
   double flapwise = 0.0;               ///< of N_w
   int torsion_rank = 0, chordwise_rank = 0, flapwise_rank = 0;
+};
+
+/// The three problems' pseudo-inverses with some channels left out (issue 10; docs/faults.md).
+/// Same sizes as the model's own matrices: an excluded channel has a zero column (and weight
+/// 0), so `solve` runs one code path. When the exclusions leave a direction undetermined, the
+/// highest modes of that direction are dropped (zero rows) until the rest is determined; a
+/// station with fewer than 3 usable, non-collinear axial sensors is left out of the bending
+/// fit and its common strain is interpolated from its neighbours.
+struct ExclusionPlan {
+  std::vector<int> excluded;                 ///< canonical channel indices, sorted, unique
+  Eigen::MatrixXd At_pinv;                   ///< (n_torsion x shear rows)
+  Eigen::VectorXd shear_weight;              ///< (shear rows): 1 used, 0 excluded
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> D_pinv;  ///< per station (3 x m_s)
+  std::vector<Eigen::VectorXd> axial_weight;  ///< per station (m_s): 1 used, 0 not
+  Eigen::VectorXd station_weight;            ///< (stations): 1 when the station's axial problem is solved
+  /// (stations x stations): the common strain of every station from those solved (identity
+  /// rows for solved stations, linear interpolation for the others); empty if all are solved.
+  Eigen::MatrixXd common_interpolation;
+  Eigen::MatrixXd Nv_pinv, Nw_pinv;          ///< (modes x stations), zero columns for left-out stations
+  int torsion_modes = 0, chordwise_modes = 0, flapwise_modes = 0;  ///< modes kept (the lowest)
+  std::string note;                          ///< what was left out and what was dropped
+  int dropped_modes(int n_torsion, int n_chordwise, int n_flapwise) const {
+    return (n_torsion - torsion_modes) + (n_chordwise - chordwise_modes) + (n_flapwise - flapwise_modes);
+  }
 };
 
 /// The constant model. Build it once with `build_model`; create one `Workspace` per thread.
@@ -117,6 +145,17 @@ struct Model {
   Eigen::VectorXd grid_dtheta;                     ///< built-in twist rate at the samples
   Eigen::VectorXd grid_cos_theta, grid_sin_theta;  ///< cos, sin of the built-in twist there
   Eigen::MatrixXd grid_stretch;         ///< (samples x stations) linear interpolation weights
+
+  // ---- stage residuals (Workspace::residual; docs/faults.md) ----
+  /// The solve's residual vector, fit - data: shear rows | each station's axial rows (from
+  /// axial_offset[s]) | chordwise curvature at the stations | flapwise curvature at the stations.
+  int n_residuals = 0;
+  std::vector<int> axial_offset;      ///< start of station s's axial rows in the residual
+  int curvature_offset = 0;           ///< start of the chordwise curvature rows (S), flapwise follow
+
+  /// Precomputed exclusion plans (leave out one channel; each rosette's two channels; each
+  /// station), in that order. `find_exclusion_plan` looks one up by its excluded set.
+  std::vector<ExclusionPlan> exclusion_plans;
 
   Conditioning conditioning;
   /// Human-readable notes from construction (e.g. "underdetermined: ..." when allowed).

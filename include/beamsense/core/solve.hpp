@@ -23,6 +23,11 @@ struct SolveSummary {
   double torsion_residual = 0.0;     ///< ||A_t q - gamma|| (engineering shear strain)
   double axial_residual = 0.0;       ///< max over stations of ||D_s p_s - (eps_s - R^2 T_s)||
   double curvature_residual = 0.0;   ///< ||N r - kappa|| over both directions [1/m]
+  int excluded = 0;                  ///< channels left out of this frame (plan and failed readings)
+  int dropped_modes = 0;             ///< modes the plan had to drop (0: all the model's modes)
+  /// The plan the frame was solved with: nullptr (all channels), the caller's, or one of
+  /// model.exclusion_plans (a failed reading; ModelOptions::exclude_failed_channels).
+  const ExclusionPlan* plan = nullptr;
   bool ok() const { return status == SolveStatus::ok; }
   const char* message() const { return to_string(status); }
 };
@@ -56,6 +61,11 @@ struct Workspace {
   Eigen::VectorXd axial_fit;           ///< scratch: D_s p_s
   Eigen::VectorXd torsion_fit;         ///< scratch: A_t q
   Eigen::VectorXd station_fit;         ///< scratch: N r at the stations
+  Eigen::VectorXd common_scratch;      ///< scratch: c0 before interpolation (plans that leave out a station)
+  /// The stage residuals, fit - data, zero where a channel or station is left out
+  /// (layout: Model::n_residuals). The fault monitor's input.
+  Eigen::VectorXd residual;
+  std::vector<int> excluded_scratch;   ///< scratch: plan exclusions plus failed readings (capacity n_channels)
   /// Exact kinematics, at the grid samples (midpoints, or nodes and midpoints: Model::grid_ddv):
   /// v'', w'', phi, phi', axial stretch.
   Eigen::VectorXd grid_ddv, grid_ddw, grid_phi, grid_dphi, grid_stretch;
@@ -66,8 +76,13 @@ struct Workspace {
 /// Torsion first (q, phi, phi' at the stations), then each station's axial least squares
 /// with the 2nd-order correction R_k^2 (theta' phi' + phi'^2/2) and the rotation by
 /// theta + phi, then r = N^+ kappa; finally the shape at the model's points.
+///
+/// `plan` (optional, e.g. from make_exclusion_plan or the fault monitor) leaves channels out;
+/// their readings are not read. A NaN/Inf/implausible reading of a channel the plan keeps
+/// is left out too when model.exclusion_plans has the plan for the union
+/// (ModelOptions::exclude_failed_channels); otherwise the frame is NaN with the status.
 SolveSummary solve(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& channels,
-                   double time = 0.0) noexcept;
+                   double time = 0.0, const ExclusionPlan* plan = nullptr) noexcept;
 
 /// Test builds only (CMake option BEAMSENSE_RUNTIME_NO_MALLOC): turns on or off the bracket
 /// that makes any Eigen heap allocation abort while a solve runs. Eigen's flag is

@@ -32,9 +32,10 @@ struct ShapeJacobian {
 ShapeJacobian shape_jacobian(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& channels);
 
 /// Central finite differences of solve(): step h_k = relative_step * max(|c_k|, max_j |c_j|, 1e-12).
+/// With `plan`, of the solve without its channels (their columns are zero).
 /// @throws InputError for a wrong size or non-finite channels
 ShapeJacobian numerical_shape_jacobian(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& channels,
-                                       double relative_step = 1e-6);
+                                       double relative_step = 1e-6, const ExclusionPlan* plan = nullptr);
 
 /// Standard deviation of a uniform distribution on +-amplitude: amplitude / sqrt(3).
 double uniform_sigma(double amplitude);
