@@ -29,6 +29,7 @@ struct SimulateOptions {
   BeamTheory theory = BeamTheory::euler_bernoulli;
   StrainModel strain_model = StrainModel::linear;
   double noise = 0.0;
+  double noise_sigma = 0.0;
   std::uint64_t seed = 1;
   std::int64_t frames = 1;
   std::string strains, truth;
@@ -53,6 +54,10 @@ void setup(CLI::App& sub, SimulateOptions& o) {
   sub.add_option("--noise", o.noise,
                  "noise amplitude a (a fraction, dimensionless): each reading x becomes x (1 + U(-a, a)), "
                  "thesis eq. 5.1; 0.05 = +-5 % (default 0, no noise)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--noise-sigma", o.noise_sigma,
+                 "additive Gaussian noise, standard deviation [strain] (after --noise): a gauge's noise floor, "
+                 "e.g. 2e-6 (default 0)")
       ->check(CLI::NonNegativeNumber);
   sub.add_option("--seed", o.seed, "noise seed (integer); the same seed writes the same file (default 1)");
   CLI::Option* frames = sub.add_option("--frames", o.frames,
@@ -83,6 +88,7 @@ int run(const SimulateOptions& o) {
   options.theory = o.theory;
   options.strain_model = o.strain_model;
   options.noise = o.noise;
+  options.noise_sigma = o.noise_sigma;
   options.seed = o.seed;
   options.frames = o.frames;
   if (!o.history.empty()) {

@@ -282,4 +282,16 @@ void NoiseGenerator::apply(double amplitude, Eigen::Ref<Eigen::VectorXd> channel
   for (Eigen::Index i = 0; i < channels.size(); ++i) channels[i] *= 1.0 + uniform(-amplitude, amplitude);
 }
 
+double NoiseGenerator::gaussian() {
+  const double u1 = 1.0 - uniform(0.0, 1.0);  // (0, 1]: log is finite
+  const double u2 = uniform(0.0, 1.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+void NoiseGenerator::apply_additive(double sigma, Eigen::Ref<Eigen::VectorXd> channels) {
+  if (!(std::isfinite(sigma) && sigma >= 0.0))
+    throw InputError(fmt::format("noise sigma = {}: expected a finite strain >= 0 (e.g. 2e-6)", sigma));
+  for (Eigen::Index i = 0; i < channels.size(); ++i) channels[i] += sigma * gaussian();
+}
+
 }  // namespace beamsense

@@ -94,6 +94,8 @@ ConfigSimulation::ConfigSimulation(const Config& config, SimulationOptions optio
       cantilever_(config.beam, *config.section, require_material(config, "simulate"), options_.load,
                   options_.theory),
       noise_(options_.seed) {
+  if (!(options_.noise_sigma >= 0.0) || !std::isfinite(options_.noise_sigma))
+    throw InputError(fmt::format("noise sigma: {}; expected a strain >= 0", options_.noise_sigma));
   if (!(options_.noise >= 0.0))
     throw InputError(fmt::format("noise: {}; expected an amplitude >= 0", options_.noise));
   if (options_.history) {
@@ -128,6 +130,7 @@ void ConfigSimulation::strains(std::int64_t frame, Eigen::Ref<Eigen::VectorXd> o
         .strains(config_->layout, options_.strain_model, out);
   }
   if (options_.noise > 0.0) noise_.apply(options_.noise, out);
+  if (options_.noise_sigma > 0.0) noise_.apply_additive(options_.noise_sigma, out);
 }
 
 TruthPoint ConfigSimulation::truth(std::int64_t frame, std::size_t point) const {

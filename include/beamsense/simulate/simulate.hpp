@@ -72,7 +72,11 @@ class NoiseGenerator {
  public:
   explicit NoiseGenerator(std::uint64_t seed);
   void apply(double amplitude, Eigen::Ref<Eigen::VectorXd> channels);
+  /// Additive Gaussian noise: x <- x + N(0, sigma^2) (a gauge's electrical noise floor;
+  /// not in the thesis). @throws InputError for sigma < 0 or not finite
+  void apply_additive(double sigma, Eigen::Ref<Eigen::VectorXd> channels);
   double uniform(double lo, double hi);
+  double gaussian();  ///< standard normal (Box-Muller on two uniform draws)
 
  private:
   std::uint64_t state_;

@@ -50,6 +50,7 @@ struct SimulationOptions {
   BeamTheory theory = BeamTheory::euler_bernoulli;
   StrainModel strain_model = StrainModel::linear;
   double noise = 0.0;         ///< eq. 5.1 amplitude (fraction); 0: none
+  double noise_sigma = 0.0;   ///< additive Gaussian noise [strain], after eq. 5.1's; 0: none
   std::uint64_t seed = 1;     ///< noise seed
   std::int64_t frames = 1;    ///< without a history: frames at t = 0, 1, 2, ... s
   std::optional<LoadHistory> history;  ///< quasi-static history: frames at t = k dt, up to its duration
