@@ -2,7 +2,7 @@
 """Figures of `beamsense study` and `beamsense report` from the CSV files they write.
 
 Usage: plot_study.py OUT_DIR KIND=CSV [KIND=CSV ...]
-KIND is one of modes, stations, sensors, noise, linearity, case (one reconstruction against
+KIND is one of faults, modes, stations, sensors, noise, linearity, case (one reconstruction against
 its reference, as figs. 5.2-5.25 of the thesis). Each figure is written as
 OUT_DIR/<csv stem>_<name>.png and announced on stdout as "png <path>". When matplotlib or
 numpy is missing the script prints "skip <reason>" and exits 0, so that the calling command
@@ -211,7 +211,37 @@ def plot_case(rows, out_dir, stem):
     save(fig, out_dir, stem, "difference")
 
 
-PLOTS = {"modes": plot_modes, "stations": plot_stations, "sensors": plot_sensors, "noise": plot_noise,
+def plot_faults(rows, out_dir, stem):
+    """study faults: per channel, whether a fault is detectable/isolable and the predicted shape
+    error growth once it is lost; and the growth of every pair as a matrix."""
+    single = [r for r in rows if "+" not in r["lost"]]
+    names = [r["lost"] for r in single]
+    growth = col(single, "error_growth")
+    colours = ["C2" if r["isolable"] == "yes" else ("C1" if r["detectable"] == "yes" else "C3") for r in single]
+    pairs = [r for r in rows if "+" in r["lost"]]
+    fig, axes = plt.subplots(1, 2 if pairs else 1, figsize=(13 if pairs else 8, 5.2), squeeze=False)
+    ax = axes[0][0]
+    ax.bar(np.arange(len(single)), growth, color=colours)
+    ax.set_xticks(np.arange(len(single)), names, rotation=90, fontsize=7)
+    ax.axhline(2.0, color="k", lw=0.8, ls="--")
+    labels(ax, "channel lost", "predicted shape std, lost / all channels",
+           "One channel lost: green isolable, orange detectable only, red undetectable")
+    if pairs:
+        index = {n: i for i, n in enumerate(names)}
+        grid = np.full((len(names), len(names)), np.nan)
+        for r in pairs:
+            a, b = r["lost"].split("+")
+            grid[index[a], index[b]] = grid[index[b], index[a]] = num(r["error_growth"])
+        ax2 = axes[0][1]
+        image = ax2.imshow(np.log10(grid), cmap="viridis", origin="lower")
+        ax2.set_xticks(np.arange(len(names)), names, rotation=90, fontsize=6)
+        ax2.set_yticks(np.arange(len(names)), names, fontsize=6)
+        ax2.set_title("Two channels lost: log10 of the shape std growth")
+        fig.colorbar(image, ax=ax2, shrink=0.8)
+    save(fig, out_dir, stem, "faults")
+
+
+PLOTS = {"faults": plot_faults, "modes": plot_modes, "stations": plot_stations, "sensors": plot_sensors, "noise": plot_noise,
          "linearity": plot_linearity, "case": plot_case}
 
 

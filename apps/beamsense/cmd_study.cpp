@@ -1,5 +1,6 @@
 // beamsense study: the thesis's chapter-5 design studies (modes, stations, sensors, noise,
 // linearity) on the user's config, as tables on stdout and CSV + PNG figures in --out.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "beamsense/io/config.hpp"
 #include "beamsense/core/error.hpp"
+#include "beamsense/study/fault_study.hpp"
 #include "beamsense/study/validation.hpp"
 #include "common.hpp"
 #include "figures.hpp"
@@ -32,6 +34,7 @@ struct StudyOptions {
   double noise = 0.05;
   bool absolute = false;
   int seeds = 200, modes = 0, max_modes = 0, add = 0, per_decade = 1;
+  bool no_pairs = false;
   SensorKind added_kind = SensorKind::rosette;
 };
 
@@ -121,6 +124,55 @@ int run_stations(const StudyOptions& o) {
     if (!r.note.empty()) fmt::print("{}: {}\n", r.label, r.note);
     if (r.underdetermined) fmt::print("{}: underdetermined: {}\n", r.label, r.reason);
   }
+  finish(o, t);
+  return exit_ok;
+}
+
+int run_faults(const StudyOptions& o) {
+  const auto [config, sc] = start(o, thesis_loads::large_2, "faults (issue 10, docs/faults.md)");
+  Model model = build_model(config);
+  if (o.modes > 0) {
+    std::string refusal;
+    model = build_model_with_modes(config, o.modes, refusal);
+    if (!refusal.empty()) throw InputError(fmt::format("--modes {}: {}", o.modes, refusal));
+  }
+  const FaultOptions options = config.faults.value_or(FaultOptions{});
+  const FaultStudy study = study_faults(config, model, options, sc, !o.no_pairs);
+  const Table t = to_table(study);
+  fmt::print("{} channels, {} stations, modes chordwise/flapwise/torsion {}/{}/{}; residual degrees of freedom {}\n"
+             "noise sigma: {}; detectable: a bias moves the residuals; isolable: and no other channel's the same way\n\n",
+             model.n_channels, model.n_stations, model.n_chordwise, model.n_flapwise, model.n_torsion,
+             study.degrees_of_freedom,
+             config.faults && !config.faults->sigma.empty()
+                 ? std::string("per channel (faults.sigma)")
+                 : fmt::format("axial {:g}, shear {:g}", options.sigma_axial, options.sigma_shear));
+  Table singles = t;
+  singles.rows.resize(study.single.size());
+  fmt::print("one channel lost (error_growth: predicted shape std, lost / all; load_error: noise-free error at the "
+             "load, of the span maximum; {:.3g} % with all channels)\n{}\n",
+             100.0 * study.load_error,
+             format_columns(singles, {"lost", "detectable", "isolable", "dropped_modes", "error_growth", "load_error [%]"}));
+  if (!study.pairs.empty()) {
+    int det = 0, iso = 0, dropped = 0;
+    double worst = 1.0, worst_load = 0.0;
+    const FaultStudyRow* worst_row = nullptr;
+    for (const FaultStudyRow& r : study.pairs) {
+      det += r.detectable;
+      iso += r.isolable;
+      dropped += r.dropped_modes > 0;
+      if (r.error_growth > worst) worst = r.error_growth, worst_row = &r;
+      worst_load = std::max(worst_load, r.load_error);
+    }
+    fmt::print("two channels lost (the first, then the second on the plan without it): {} pairs, {} detectable, {} "
+               "isolable, {} drop modes; largest error growth {:.3g}{}; largest load error {:.3g} %\n",
+               study.pairs.size(), det, iso, dropped, worst,
+               worst_row ? fmt::format(" ({}, {})", study.names[static_cast<std::size_t>(worst_row->lost[0])],
+                                       study.names[static_cast<std::size_t>(worst_row->lost[1])])
+                         : std::string(),
+               100.0 * worst_load);
+  }
+  fmt::print("\n");
+  for (const std::string& line : study.advice) fmt::print("- {}\n", line);
   finish(o, t);
   return exit_ok;
 }
@@ -231,7 +283,7 @@ void add_study(CLI::App& study, Runner& runner, const std::string& name, const s
 
 void add_study(CLI::App& app, Runner& runner) {
   CLI::App* study = app.add_subcommand(
-      "study", "Design studies on a config (thesis ch. 5): modes, stations, sensors, noise, linearity; "
+      "study", "Design studies on a config (thesis ch. 5): modes, stations, sensors, noise, linearity, faults; "
                "tables on stdout, CSV and PNG figures in --out");
   study->require_subcommand(1);
   add_study(
@@ -281,6 +333,15 @@ void add_study(CLI::App& app, Runner& runner) {
             ->check(CLI::NonNegativeNumber);
       },
       "large load case 2 (Fy=150000,Fz=150000,Mt=-10000)", run_noise);
+  add_study(
+      *study, runner, "faults",
+      "Which single and double channel faults the layout detects and isolates, and the predicted shape-error "
+      "growth once they are left out (docs/faults.md)",
+      [](CLI::App& sub, StudyOptions& o) {
+        sub.add_option("--modes", o.modes, "modes per direction (default: the config's)")->check(CLI::PositiveNumber);
+        sub.add_flag("--no-pairs", o.no_pairs, "single channels only (no double losses)");
+      },
+      "large load case 2 (Fy=150000,Fz=150000,Mt=-10000)", run_faults);
   add_study(
       *study, runner, "linearity", "Reconstructed vs reference tip displacement and twist as the load grows (sec. 5.4)",
       [](CLI::App& sub, StudyOptions& o) {

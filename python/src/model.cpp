@@ -85,6 +85,8 @@ py::dict reconstruct(PyModel& self, const py::object& frame, double time) {
   out["ok"] = s.ok();
   out["status"] = std::string(s.message());
   out["bad_channel"] = s.bad_channel;
+  out["excluded"] = s.excluded;
+  out["dropped_modes"] = s.dropped_modes;
   out["bad_channel_name"] = s.bad_channel >= 0 ? py::object(py::str(model.layout.channel_names()[s.bad_channel]))
                                                : py::object(py::none());
   out["torsion_residual"] = s.torsion_residual;
@@ -119,7 +121,7 @@ py::dict reconstruct_batch(const PyModel& self, const py::object& frames, const 
   py::array_t<double> time({n}), v({n, p}), w({n, p}), phi({n, p}), dv({n, p}), dw({n, p}), u({n, p});
   py::array_t<double> torsion_residual({n}), axial_residual({n}), curvature_residual({n});
   py::array_t<std::int8_t> status({n});
-  py::array_t<std::int32_t> bad_channel({n});
+  py::array_t<std::int32_t> bad_channel({n}), excluded({n});
   double* const t_out = time.mutable_data();
   double* const shape_out[6] = {v.mutable_data(),  w.mutable_data(),  phi.mutable_data(),
                                 dv.mutable_data(), dw.mutable_data(), u.mutable_data()};
@@ -128,6 +130,7 @@ py::dict reconstruct_batch(const PyModel& self, const py::object& frames, const 
   double* const cr = curvature_residual.mutable_data();
   std::int8_t* const st = status.mutable_data();
   std::int32_t* const bad = bad_channel.mutable_data();
+  std::int32_t* const ex = excluded.mutable_data();
   const double* const in = input.data();
   const double* const t_in = time_input ? time_input->data() : nullptr;
   py::ssize_t flagged = 0;
@@ -146,7 +149,8 @@ py::dict reconstruct_batch(const PyModel& self, const py::object& frames, const 
       cr[i] = s.curvature_residual;
       st[i] = static_cast<std::int8_t>(s.status);
       bad[i] = s.bad_channel;
-      flagged += !s.ok();
+      ex[i] = s.excluded;
+      flagged += !s.ok() || s.bad_channel >= 0;  // NaN, or solved without a failed reading
     }
   }
   py::dict out;
@@ -160,6 +164,7 @@ py::dict reconstruct_batch(const PyModel& self, const py::object& frames, const 
   out["u"] = u;
   out["status"] = status;
   out["bad_channel"] = bad_channel;
+  out["excluded"] = excluded;
   out["torsion_residual"] = torsion_residual;
   out["axial_residual"] = axial_residual;
   out["curvature_residual"] = curvature_residual;
@@ -313,14 +318,17 @@ void init_model(py::module_& m) {
            "(n_points each); ok, status (message), bad_channel (index or -1), bad_channel_name; the "
            "residuals torsion_residual, axial_residual (strain), curvature_residual [1/m]; and the "
            "intermediate q, r_v, r_w (modal coordinates), kappa_v, kappa_w [1/m], common_strain, "
-           "phi_station [rad], dphi_station [rad/m]. A NaN/Inf reading gives ok=False and NaN shapes.")
+           "phi_station [rad], dphi_station [rad/m]; excluded (channels left out), dropped_modes. A NaN, Inf "
+           "or implausible reading is left out when the model has a plan without it (one channel, one "
+           "rosette, one station: ok=True, bad_channel names it); otherwise ok=False and NaN shapes.")
       .def("reconstruct_batch", &reconstruct_batch, py::arg("frames"), py::arg("times") = py::none(),
            "Reconstructs every row of `frames` (n_frames x n_channels, strains in canonical order). A "
            "C-contiguous float64 array is read in place; anything else is converted once. Runs in C++ "
            "with the GIL released. `times` (n_frames) [s], default the frame index. Returns a dict of "
            "arrays: time (n_frames); xi (n_points); v, w [m], phi [rad], dv, dw, u [m] (n_frames x "
-           "n_points); status (int8 SolveStatus codes), bad_channel (int32, -1 when none), "
-           "torsion_residual, axial_residual, curvature_residual (n_frames); and n_flagged (int).")
+           "n_points); status (int8 SolveStatus codes), bad_channel (int32, -1 when none), excluded "
+           "(int32, channels left out), torsion_residual, axial_residual, curvature_residual (n_frames); "
+           "and n_flagged (int: frames NaN or solved without a failed reading).")
       .def("_time_cpp_loop", &time_cpp_loop, py::arg("frames"),
            "Benchmark helper: seconds taken by the bare C++ solve loop over `frames` (no output arrays).")
       .def("__repr__", [](const PyModel& p) {

@@ -90,4 +90,5 @@ PYBIND11_MODULE(_beamsense, m) {
   init_csv(m);
   init_uncertainty(m);
   init_study(m);
+  init_faults(m);
 }

@@ -69,8 +69,9 @@ Source to_source(const py::handle& obj, const std::vector<double>& at) {
 
 py::tuple simulate(const py::object& what, const py::object& load_obj, const std::string& theory,
                    const std::string& strain_model, double noise, std::int64_t seed, std::int64_t frames,
-                   const std::vector<double>& at) {
+                   const std::vector<double>& at, double noise_sigma) {
   SimulationOptions options;
+  options.noise_sigma = noise_sigma;
   options.load = to_load(load_obj);
   options.theory = enum_from_name("theory", theory, kBeamTheoryNames);
   options.strain_model = enum_from_name("strain_model", strain_model, kStrainModelNames);
@@ -147,12 +148,12 @@ void init_simulate(py::module_& m) {
 
   m.def("simulate", &simulate, py::arg("config"), py::arg("load"), py::arg("theory") = "euler-bernoulli",
         py::arg("strain_model") = "linear", py::arg("noise") = 0.0, py::arg("seed") = 1, py::arg("frames") = 1,
-        py::arg("at") = std::vector<double>{},
+        py::arg("at") = std::vector<double>{}, py::arg("noise_sigma") = 0.0,
         "Strains and truth of the analytical tip-loaded cantilever (thesis sec. 2.3), the frames of "
         "`beamsense simulate` bit for bit. config: a config path, a Config or a Model (truth at the "
         "model's points); load: dict(Fy=.., Fz=.. [N], Mt=.. [N m]) or TipLoad; theory 'euler-bernoulli' "
         "| 'timoshenko'; strain_model 'linear' | 'nonlinear'; noise: amplitude a of eq. 5.1, x -> x (1 + "
-        "U(-a, a)); seed: integer; frames: count; at: extra truth points [m]. Returns (strains, truth): "
+        "U(-a, a)); seed: integer; frames: count; at: extra truth points [m]; noise_sigma: additive Gaussian noise [strain] after eq. 5.1's. Returns (strains, truth): "
         "strains (frames x n_channels), canonical order; truth dict xi [m], v, w [m], phi [rad] "
         "(n_points each: stations, output points, at).");
 }

@@ -49,15 +49,19 @@ def test_batch_equals_frame_by_frame(model):
 
 
 def test_default_times_are_frame_indices_and_nan_rows_flagged(model):
-    frames = np.full((4, model.n_channels), 1e-5)
-    frames[2, 3] = np.inf
+    frames = np.full((5, model.n_channels), 1e-5)
+    frames[2, 3] = np.inf  # one channel: left out (its precomputed plan), the frame is solved
+    names = model.channel_names
+    frames[4, names.index("s1_sg1_axial")] = np.nan  # two channels of different stations: no plan
+    frames[4, names.index("s3_fo1_axial")] = np.nan
     out = model.reconstruct_batch(frames)
-    np.testing.assert_array_equal(out["time"], [0, 1, 2, 3])
+    np.testing.assert_array_equal(out["time"], [0, 1, 2, 3, 4])
     assert out["status"].dtype == np.int8
-    assert list(out["status"]) == [0, 0, int(beamsense.SolveStatus.non_finite_input), 0]
-    assert list(out["bad_channel"]) == [-1, -1, 3, -1]
-    assert out["n_flagged"] == 1
-    assert np.isnan(out["v"][2]).all() and np.isfinite(out["v"][[0, 1, 3]]).all()
+    assert list(out["status"]) == [0, 0, 0, 0, int(beamsense.SolveStatus.non_finite_input)]
+    assert list(out["bad_channel"]) == [-1, -1, 3, -1, names.index("s1_sg1_axial")]
+    assert list(out["excluded"][:4]) == [0, 0, 1, 0]
+    assert out["n_flagged"] == 2
+    assert np.isfinite(out["v"][:4]).all() and np.isnan(out["v"][4]).all()
     empty = model.reconstruct_batch(np.empty((0, model.n_channels)))
     assert empty["v"].shape == (0, model.n_points)
 

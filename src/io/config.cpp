@@ -356,8 +356,63 @@ std::vector<std::string> parse_channels(const Value& v, const SensorLayout& layo
   return names;
 }
 
+/// The `faults:` block. Per-channel sigmas (`sigma: {s3_sg1_axial: 5e-6, ...}`) override
+/// sigma_axial / sigma_shear for those channels.
+FaultOptions parse_faults(const Value& v, const SensorLayout& layout) {
+  FaultOptions o;
+  static constexpr std::string_view keys[] = {
+      "sigma_axial",      "sigma_shear",      "sigma",         "cusum_drift",    "cusum_threshold",
+      "clip",             "variance_drift",   "variance_threshold", "variance_clip", "isolation_margin",
+      "stuck_frames",     "restore_frames",   "restore_threshold"};
+  const std::string form = "a map of fault-monitor options (docs/faults.md)";
+  v.check_keys(keys, form);
+  auto positive = [&](std::string_view key, double& out) {
+    if (v.has(key)) out = v.get(key).number_where([](double x) { return x > 0.0; }, "a positive number");
+  };
+  positive("sigma_axial", o.sigma_axial);
+  positive("sigma_shear", o.sigma_shear);
+  positive("cusum_drift", o.cusum_drift);
+  positive("cusum_threshold", o.cusum_threshold);
+  positive("clip", o.clip);
+  positive("variance_drift", o.variance_drift);
+  positive("variance_threshold", o.variance_threshold);
+  positive("variance_clip", o.variance_clip);
+  positive("isolation_margin", o.isolation_margin);
+  positive("restore_threshold", o.restore_threshold);
+  auto frames = [&](std::string_view key, int min, int& out) {
+    if (!v.has(key)) return;
+    const Value f = v.get(key);
+    const std::string expected = fmt::format("an integer >= {}", min);
+    out = f.integer(expected);
+    if (out < min) f.fail(fmt::format("{} is less than {}", out, min), expected);
+  };
+  frames("stuck_frames", 2, o.stuck_frames);
+  frames("restore_frames", 1, o.restore_frames);
+  if (v.has("sigma")) {
+    const Value sigma = v.get("sigma");
+    const std::vector<Channel> channels = layout.channels();
+    const std::vector<std::string> names = layout.channel_names();
+    const std::string expected = "a map {channel name: noise sigma [strain] > 0}";
+    sigma.check_keys_any(expected);  // each channel once
+    o.sigma.resize(channels.size());
+    for (std::size_t c = 0; c < channels.size(); ++c) o.sigma[c] = channels[c].shear ? o.sigma_shear : o.sigma_axial;
+    for (const auto& [key, value] : sigma.entries(expected)) {
+      const std::string name = key.text(expected);
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end()) {
+        std::vector<std::string_view> all(names.begin(), names.end());
+        key.fail(fmt::format("unknown channel '{}'{}", name, suggestion(name, all)), expected);
+      }
+      o.sigma[static_cast<std::size_t>(it - names.begin())] =
+          value.number_where([](double x) { return x > 0.0; }, "a noise sigma [strain] > 0");
+    }
+  }
+  return o;
+}
+
 constexpr std::string_view kTopKeys[] = {"beam",  "section", "material", "stations", "sensors",
-                                         "modes", "options", "channels", "rotor",    "blade_properties"};
+                                         "modes", "options", "channels", "rotor",    "blade_properties",
+                                         "faults"};
 
 Config parse(const std::string& yaml, const std::string& source, const fs::path& base_dir) {
   const Value top(source, parse_yaml(yaml, source), "", 1);
@@ -391,6 +446,7 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
 
   c.options = parse_options(top.get("options"), c.beam.length);
   c.channels = parse_channels(top.get("channels"), c.layout);
+  if (top.has("faults")) c.faults = parse_faults(top.get("faults"), c.layout);
   return c;
 }
 

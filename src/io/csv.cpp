@@ -448,11 +448,13 @@ const std::vector<std::string>& shape_columns() {
 }
 }  // namespace
 
-ShapeCsvWriter::ShapeCsvWriter(const std::filesystem::path& path, bool with_u) : file_(path), with_u_(with_u) {
-  file_.write(with_u_ ? "time,xi,v,w,phi,u\n" : "time,xi,v,w,phi\n");
+ShapeCsvWriter::ShapeCsvWriter(const std::filesystem::path& path, bool with_u, bool with_excluded)
+    : file_(path), with_u_(with_u), with_excluded_(with_excluded) {
+  std::string header = with_u_ ? "time,xi,v,w,phi,u" : "time,xi,v,w,phi";
+  file_.write(header + (with_excluded_ ? ",excluded\n" : "\n"));
 }
 
-void ShapeCsvWriter::write(const ShapeRow& row) {
+void ShapeCsvWriter::write(const ShapeRow& row, int excluded) {
   line_.clear();
   for (const double x : {row.time, row.xi, row.v, row.w, row.phi}) {
     append_number(line_, x);
@@ -463,17 +465,44 @@ void ShapeCsvWriter::write(const ShapeRow& row) {
   } else {
     line_.pop_back();
   }
+  if (with_excluded_) {
+    line_ += ',';
+    append_number(line_, excluded);
+  }
   line_ += '\n';
   file_.write(line_);
 }
 
-void ShapeCsvWriter::write(const Shape& shape, const std::vector<double>& points) {
+void ShapeCsvWriter::write(const Shape& shape, const std::vector<double>& points, int excluded) {
   const auto n = static_cast<Eigen::Index>(points.size());
   if (shape.v.size() != n || shape.w.size() != n || shape.phi.size() != n || (with_u_ && shape.u.size() != n))
     throw std::invalid_argument(fmt::format("ShapeCsvWriter::write: the shape does not have {} points", n));
   for (Eigen::Index i = 0; i < n; ++i)
     write(ShapeRow{shape.time, points[static_cast<std::size_t>(i)], shape.v[i], shape.w[i], shape.phi[i],
-                   with_u_ ? shape.u[i] : 0.0});
+                   with_u_ ? shape.u[i] : 0.0},
+          excluded);
+}
+
+FaultLogWriter::FaultLogWriter(const std::filesystem::path& path, std::vector<std::string> channel_names)
+    : file_(path), names_(std::move(channel_names)) {
+  file_.write("time,channel,event,statistic,cause\n");
+  line_.reserve(128);
+}
+
+void FaultLogWriter::write(const FaultEvent& e) {
+  line_.clear();
+  append_number(line_, e.time);
+  line_ += ',';
+  line_ += (e.channel >= 0 && static_cast<std::size_t>(e.channel) < names_.size())
+               ? std::string_view(names_[static_cast<std::size_t>(e.channel)]) : std::string_view("?");
+  line_ += ',';
+  line_ += enum_name(kFaultEventNames, e.kind);
+  line_ += ',';
+  append_number(line_, e.statistic);
+  line_ += ',';
+  line_ += enum_name(kFaultCauseNames, e.cause);
+  line_ += '\n';
+  file_.write(line_);
 }
 
 ShapeCsv read_shape_csv(const std::filesystem::path& path) {

@@ -284,31 +284,83 @@ TEST_F(Cli, ExtraColumnWarnsAndIsIgnored) {
 }
 
 TEST_F(Cli, NanReadingFlagsOnlyItsFrame) {
-  simulate(kLoadCase1 + " --frames 3 --strains S.csv");
+  simulate(kLoadCase1 + " --frames 4 --strains S.csv");
   Table table = read_table(path("S.csv"));
-  ASSERT_EQ(table.size(), 4u);
-  table[2][column(table, "s2_fo1_axial")] = "nan";  // file row 3: the frame at time 1
+  ASSERT_EQ(table.size(), 5u);
+  table[2][column(table, "s2_fo1_axial")] = "nan";  // file row 3: the frame at time 1, one channel
+  table[3][column(table, "s1_sg1_axial")] = "nan";  // file row 4: two channels of different stations
+  table[3][column(table, "s4_fo1_axial")] = "inf";
   write_table(path("S.csv"), table);
 
+  // Issue 10: one failed reading is left out (its precomputed plan), two at different
+  // stations have none: that frame is NaN. Both are flagged and named.
   const Result r = reconstruct("--strains S.csv --out O.csv", 3);
-  EXPECT_NE(r.err.find("S.csv:3:"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("s2_fo1_axial"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("reconstructed 3 frames, 1 flagged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("S.csv:3: frame at time 1 flagged: channel s2_fo1_axial is nan (left out); solved without it"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("S.csv:4:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("written as NaN"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reconstructed 4 frames, 2 flagged"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("S.csv:2:"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("S.csv:4:"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("S.csv:5:"), std::string::npos) << r.err;
 
   const auto shape = beamsense::read_shape_csv(path("O.csv"));
-  ASSERT_EQ(shape.rows.size(), 18u);  // 3 frames x (5 stations + the tip)
+  ASSERT_EQ(shape.rows.size(), 24u);  // 4 frames x (5 stations + the tip)
   for (std::size_t i = 0; i < 6; ++i) {
-    const auto &a = shape.rows[i], &flagged = shape.rows[6 + i], &c = shape.rows[12 + i];
+    const auto &a = shape.rows[i], &without = shape.rows[6 + i], &lost = shape.rows[12 + i], &c = shape.rows[18 + i];
     EXPECT_EQ(a.time, 0.0);
-    EXPECT_EQ(flagged.time, 1.0);
-    EXPECT_EQ(c.time, 2.0);
-    EXPECT_TRUE(std::isnan(flagged.v) && std::isnan(flagged.w) && std::isnan(flagged.phi));
+    EXPECT_EQ(without.time, 1.0);
+    EXPECT_EQ(c.time, 3.0);
+    EXPECT_TRUE(std::isfinite(without.v) && std::isfinite(without.w) && without.w < 0.0);
+    EXPECT_TRUE(std::isnan(lost.v) && std::isnan(lost.w) && std::isnan(lost.phi));
     EXPECT_TRUE(std::isfinite(a.v) && std::isfinite(a.w) && a.w < 0.0);
     EXPECT_EQ(a.v, c.v);  // same noise-free strains, same answer
     EXPECT_EQ(a.w, c.w);
   }
+}
+
+TEST_F(Cli, ReconstructFaultsIsolatesABiasedChannelAndLogsIt) {
+  // The 5-sensor beam with 3 modes on 5 stations (redundancy everywhere), a gauge noise floor
+  // of 2e-6 and a bias of 10 sigma on s3_sg1_axial from t = 200 s.
+  std::string text = read_text(BEAMSENSE_SOURCE_DIR "/examples/circular-beam-5-sensors.yaml");
+  for (std::size_t at = text.find("count: 5"); at != std::string::npos; at = text.find("count: 5"))
+    text.replace(at, 8, "count: 3");
+  text += "\nfaults: {sigma_axial: 2.0e-6, sigma_shear: 2.0e-6, restore_frames: 100}\n";
+  {
+    std::ofstream(path("c.yaml")) << text;
+  }
+  run_expect("simulate -c c.yaml --load Fy=60,Fz=150,Mt=40 --noise-sigma 2e-6 --frames 400 --strains S.csv", 0);
+  Table table = read_table(path("S.csv"));
+  const std::size_t c = column(table, "s3_sg1_axial");
+  for (std::size_t row = 201; row < table.size(); ++row)
+    table[row][c] = fmt::format("{:.17g}", std::stod(table[row][c]) + 2e-5);
+  write_table(path("S.csv"), table);
+
+  const Result r = run_expect("reconstruct -c c.yaml --strains S.csv --out O.csv --faults --fault-log F.csv", 0);
+  EXPECT_NE(r.err.find("1 channel left out at the end"), std::string::npos) << r.err;
+  const Table log = read_table(path("F.csv"));
+  ASSERT_GE(log.size(), 3u);
+  EXPECT_EQ(log[0], (std::vector<std::string>{"time", "channel", "event", "statistic", "cause"}));
+  EXPECT_EQ(log[1][1], "s3_sg1_axial");
+  EXPECT_EQ(log[1][2], "detected");
+  EXPECT_EQ(log[2][1], "s3_sg1_axial");
+  EXPECT_EQ(log[2][2], "isolated");
+  EXPECT_EQ(log[2][4], "bias");
+  const double t = std::stod(log[2][0]);
+  EXPECT_GE(t, 200.0);
+  EXPECT_LE(t, 250.0);
+  EXPECT_GE(std::stod(log[2][3]), 20.0);  // the CUSUM crossed its threshold
+
+  // The shape CSV's last column counts the channels left out: 0 before, 1 after the isolation.
+  const Table shape = read_table(path("O.csv"));
+  ASSERT_EQ(shape[0].back(), "excluded");
+  for (std::size_t row = 1; row < shape.size(); ++row) {
+    const double time = std::stod(shape[row][0]);
+    EXPECT_EQ(shape[row].back(), time <= t ? "0" : "1") << "row " << row;
+  }
+  // --fault-log alone is refused.
+  const Result bad = run_expect("reconstruct -c c.yaml --strains S.csv --out O2.csv --fault-log G.csv", 2);
+  EXPECT_NE(bad.err.find("--fault-log needs --faults"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("O2.csv")));
 }
 
 TEST_F(Cli, BadLoadTokenIsNamed) {

@@ -795,5 +795,38 @@ TEST(ConfigRotorErrors, BladePropertyTableIsChecked) {
             "ei_lag, gj, mass, i_flap, i_lag or cg_offset");
 }
 
+
+TEST(ConfigForms, FaultsBlock) {
+  // Issue 10: the fault monitor's options, per-channel sigmas over the per-kind ones.
+  const Config c = parse_config(kBase +
+                                "faults: {sigma_axial: 3.0e-6, sigma_shear: 4.0e-6, cusum_threshold: 25, "
+                                "stuck_frames: 30, restore_frames: 800, sigma: {s2_fo1_axial: 9.0e-6}}\n");
+  ASSERT_TRUE(c.faults);
+  EXPECT_EQ(c.faults->sigma_axial, 3e-6);
+  EXPECT_EQ(c.faults->cusum_threshold, 25.0);
+  EXPECT_EQ(c.faults->stuck_frames, 30);
+  EXPECT_EQ(c.faults->restore_frames, 800);
+  const auto names = c.layout.channel_names();
+  ASSERT_EQ(c.faults->sigma.size(), names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const double expected = names[i] == "s2_fo1_axial" ? 9e-6 : (names[i].ends_with("_shear") ? 4e-6 : 3e-6);
+    EXPECT_EQ(c.faults->sigma[i], expected) << names[i];
+  }
+  EXPECT_FALSE(parse_config(kBase).faults);
+}
+
+TEST(ConfigErrors, FaultsBlockNamesTheKeyAndTheChannel) {
+  std::string m = error_of(kBase + "faults: {sigma_axal: 1.0e-6}\n");
+  EXPECT_NE(m.find("test.yaml:18"), std::string::npos) << m;
+  EXPECT_NE(m.find("sigma_axal"), std::string::npos) << m;
+  EXPECT_NE(m.find("sigma_axial"), std::string::npos) << m;  // did you mean
+  m = error_of(kBase + "faults: {sigma: {s9_sg1_axial: 1.0e-6}}\n");
+  EXPECT_NE(m.find("unknown channel 's9_sg1_axial'"), std::string::npos) << m;
+  m = error_of(kBase + "faults: {cusum_threshold: -2}\n");
+  EXPECT_NE(m.find("faults.cusum_threshold"), std::string::npos) << m;
+  m = error_of(kBase + "faults: {stuck_frames: 1}\n");
+  EXPECT_NE(m.find("1 is less than 2"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace beamsense

@@ -14,6 +14,7 @@
 #include "beamsense/core/modes.hpp"
 #include "beamsense/core/sensors.hpp"
 #include "beamsense/core/material.hpp"
+#include "beamsense/faults/monitor.hpp"
 
 namespace beamsense {
 
@@ -70,6 +71,9 @@ struct Config {
   /// Optional explicit channel order (`channels:` list of canonical names, e.g. for a
   /// stream whose order differs); empty means the canonical order.
   std::vector<std::string> channels;
+  /// The `faults:` block (docs/faults.md): the fault monitor's noise and tests; absent: no
+  /// monitor unless a command asks for one (then FaultOptions' defaults).
+  std::optional<FaultOptions> faults;
 };
 
 /// @throws ConfigError naming the file, key and line for any missing, mistyped or invalid key

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "beamsense/core/solve.hpp"
+#include "beamsense/faults/monitor.hpp"
 
 namespace beamsense {
 
@@ -147,16 +148,33 @@ struct ShapeRow {
 class ShapeCsvWriter {
  public:
   /// @throws InputError if the output cannot be created
-  explicit ShapeCsvWriter(const std::filesystem::path& path, bool with_u = false);
-  void write(const ShapeRow& row);
+  /// `with_excluded`: a last column `excluded`, the channels left out of each frame (fault
+  /// monitoring, docs/faults.md).
+  explicit ShapeCsvWriter(const std::filesystem::path& path, bool with_u = false, bool with_excluded = false);
+  void write(const ShapeRow& row, int excluded = 0);
   /// One frame: a row per point, `points` being Model::points (same order as shape.v ...).
   /// @throws std::invalid_argument if the shape's sizes do not match points
-  void write(const Shape& shape, const std::vector<double>& points);
+  void write(const Shape& shape, const std::vector<double>& points, int excluded = 0);
   void commit() { file_.commit(); }
 
  private:
   AtomicOutputFile file_;
-  bool with_u_;
+  bool with_u_, with_excluded_;
+  std::string line_;
+};
+
+/// Writes the fault log CSV (docs/faults.md): `time,channel,event,statistic,cause`, a row
+/// per FaultEvent, the channel by its canonical name.
+class FaultLogWriter {
+ public:
+  /// @throws InputError if the output cannot be created
+  FaultLogWriter(const std::filesystem::path& path, std::vector<std::string> channel_names);
+  void write(const FaultEvent& event);
+  void commit() { file_.commit(); }
+
+ private:
+  AtomicOutputFile file_;
+  std::vector<std::string> names_;
   std::string line_;
 };
 
