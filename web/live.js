@@ -356,6 +356,25 @@
     const unit = /(_|\b)ns\b|_ns/.test(k) ? 'ns' : /(_|\b)ms\b|_ms/.test(k) ? 'ms' : /(_|\b)s\b/.test(k) && !/us/.test(k) ? 's' : '\u00b5s';
     return `${trimNumber(found.value, found.value >= 100 ? 0 : 1)} ${unit}`;
   }
+  // The fault monitor's left-out channels, per blade, marked in red ('none' when monitored
+  // and healthy, a dash when no blade runs a monitor).
+  function showFaults(stats) {
+    const out = el('faults');
+    const monitored = (stats.blades || []).filter((b) => b.faults);
+    out.replaceChildren();
+    if (!monitored.length) { out.textContent = '\u2013'; return; }
+    const failed = [];
+    for (const b of monitored)
+      for (const name of b.faults.excluded || []) failed.push(monitored.length > 1 ? `${b.name}: ${name}` : name);
+    if (!failed.length) { out.textContent = 'none'; out.className = ''; return; }
+    for (const text of failed) {
+      const span = document.createElement('span');
+      span.className = 'failed-channel';
+      span.textContent = text;
+      out.appendChild(span);
+    }
+    out.className = 'has-failed';
+  }
   async function pollStats() {
     try {
       const response = await fetch('stats', { cache: 'no-store' });
@@ -369,6 +388,7 @@
       el('drops').textContent = drops ? formatCount(drops.value) : '\u2013';
       el('bad-frames').textContent = bad ? formatCount(bad.value) : '\u2013';
       el('latency-p99').textContent = latencyText(p99);
+      showFaults(stats);
     } catch (e) {
       el('stats-json').textContent = `/stats: ${e}`;
     }

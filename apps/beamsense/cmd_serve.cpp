@@ -50,7 +50,7 @@ void setup(CLI::App& sub, ServeOptions& o) {
                "channels (logged as v_truth, w_truth, phi_truth and shown by the live view)");
   sub.add_option("--name", o.name, "blade name in statistics and the live view (default: the config's file stem)");
   sub.add_option("--blade", o.blades,
-                 "one blade of several: config=C.yaml,input=URI[,output=URI][,log=FILE][,truth=yes][,name=N]; "
+                 "one blade of several: config=C.yaml,input=URI[,output=URI][,log=FILE][,truth=yes][,name=N][,faults=yes|no][,fault_log=FILE]; "
                  "repeat for each blade (instead of --config/--input/...)");
   sub.add_option("--http", o.http, "serve the live view at HOST:PORT (e.g. 127.0.0.1:8080)");
   sub.add_flag("--keep-running", o.service.keep_running,

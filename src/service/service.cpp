@@ -7,7 +7,10 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <cerrno>
+#include <charconv>
 #include <cstring>
+#include <sys/stat.h>
 #include <mutex>
 #include <thread>
 
@@ -24,7 +27,7 @@ using stream::ReadStatus;
 
 BladeSpec parse_blade_spec(const std::string& text) {
   constexpr std::string_view form =
-      "expected --blade config=C.yaml,input=URI[,output=URI][,log=FILE][,truth=yes|no][,name=N]";
+      "expected --blade config=C.yaml,input=URI[,output=URI][,log=FILE][,truth=yes|no][,name=N][,faults=yes|no][,fault_log=FILE]";
   BladeSpec spec;
   std::string_view rest = text;
   while (!rest.empty()) {
@@ -41,6 +44,9 @@ BladeSpec parse_blade_spec(const std::string& text) {
     else if (key == "log") spec.log = value;
     else if (key == "name") spec.name = value;
     else if (key == "truth" && (value == "yes" || value == "no")) spec.truth = value == "yes";
+    else if (key == "faults" && (value == "yes" || value == "no"))
+      spec.faults = value == "yes" ? BladeSpec::Faults::yes : BladeSpec::Faults::no;
+    else if (key == "fault_log") spec.fault_log = value;
     else throw InputError(fmt::format("--blade '{}': unknown key or value '{}'; {}", text, item, form));
   }
   if (spec.config.empty() || spec.input.empty())
@@ -54,6 +60,29 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   if (spec_.name.empty()) spec_.name = std::filesystem::path(spec_.config).stem().string();
   const Config config = load_config(spec_.config);
   model_ = std::make_unique<Model>(build_model(config));
+  channel_names_ = model_->layout.channel_names();
+  excluded_flags_ = std::make_unique<std::atomic<std::uint8_t>[]>(static_cast<std::size_t>(model_->n_channels));
+  const bool want_monitor = spec_.faults == BladeSpec::Faults::yes ||
+                            (spec_.faults == BladeSpec::Faults::config && config.faults.has_value());
+  if (!want_monitor && !spec_.fault_log.empty())
+    throw InputError(fmt::format("blade '{}': fault_log= needs the fault monitor (a faults: block in {} or faults=yes)",
+                                 spec_.name, spec_.config));
+  if (want_monitor) {
+    monitor_ = std::make_unique<FaultMonitor>(*model_, config.faults.value_or(FaultOptions{}));
+    if (spec_.fault_log.empty() && !spec_.log.empty())
+      spec_.fault_log = (spec_.log.size() > 4 && spec_.log.ends_with(".csv") ? spec_.log.substr(0, spec_.log.size() - 4)
+                                                                               : spec_.log) + ".faults.csv";
+    if (!spec_.fault_log.empty()) {
+      struct stat st{};
+      if (::stat(spec_.fault_log.c_str(), &st) == 0 && st.st_size > 0)
+        stream::rotate_files(spec_.fault_log, {spec_.fault_log + ".1"});  // keep what exists
+      fault_log_ = std::fopen(spec_.fault_log.c_str(), "w");
+      if (!fault_log_)
+        throw InputError(fmt::format("fault_log '{}': cannot create the file: {}", spec_.fault_log, std::strerror(errno)));
+      std::fputs("time,channel,event,statistic,cause\n", fault_log_);
+      std::fflush(fault_log_);
+    }
+  }
   ws_ = std::make_unique<Workspace>(*model_);
   stats_ = std::make_unique<stream::StreamStats>();
   const int P = model_->n_points();
@@ -84,6 +113,7 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
     stream::LogOptions lo;
     lo.with_u = model_->options.kinematics == Kinematics::exact;
     lo.with_truth = spec_.truth;
+    lo.with_excluded = want_monitor;
     lo.max_mb = options.log_max_mb;
     lo.keep = options.log_keep;
     lo.flush_interval = options.log_flush;
@@ -105,7 +135,9 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
   const double* record = source_->values();
   const double time = source_->time();
   for (std::size_t i = 0; i < canonical_of_record_.size(); ++i) channels_[canonical_of_record_[i]] = record[i];
-  const SolveSummary summary = solve(*model_, *ws_, channels_, time);  // sets shape.time
+  const SolveSummary summary =
+      monitor_ ? monitor_->process(*ws_, channels_, time) : solve(*model_, *ws_, channels_, time);  // sets shape.time
+  if (monitor_) record_fault_events();
   if (!summary.ok()) {
     stats_->flagged.fetch_add(1, std::memory_order_relaxed);
     stats_->last_bad_channel.store(summary.bad_channel, std::memory_order_relaxed);
@@ -120,6 +152,7 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
   f.w = ws_->shape.w.data();
   f.phi = ws_->shape.phi.data();
   f.u = ws_->shape.u.size() == P ? ws_->shape.u.data() : nullptr;
+  f.excluded = summary.excluded;
   if (truth) {
     f.truth_v = truth;
     f.truth_w = truth + P;
@@ -132,8 +165,40 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
   return status;
 }
 
+void Blade::record_fault_events() noexcept {
+  const auto events = monitor_->events();
+  if (events.empty()) return;
+  for (const FaultEvent& e : events) {
+    fault_events_[static_cast<std::size_t>(e.kind)].fetch_add(1, std::memory_order_relaxed);
+    if (fault_log_) {
+      // Rare (a fault, a restore): one line, flushed, so that a kill -9 keeps it.
+      char number[2][32];
+      *std::to_chars(number[0], number[0] + 31, e.time).ptr = '\0';
+      *std::to_chars(number[1], number[1] + 31, e.statistic).ptr = '\0';
+      std::fprintf(fault_log_, "%s,%s,%s,%s,%s\n", number[0], channel_names_[static_cast<std::size_t>(e.channel)].c_str(),
+                   enum_name(kFaultEventNames, e.kind).data(), number[1], enum_name(kFaultCauseNames, e.cause).data());
+    }
+  }
+  if (fault_log_) std::fflush(fault_log_);
+  for (int c = 0; c < model_->n_channels; ++c) excluded_flags_[static_cast<std::size_t>(c)].store(0, std::memory_order_relaxed);
+  for (int c : monitor_->excluded()) excluded_flags_[static_cast<std::size_t>(c)].store(1, std::memory_order_relaxed);
+  if (monitor_->needs_reconfiguration()) {
+    // A second fault at another sensor: the plan is built here, between frames (it allocates,
+    // once per new set of left-out channels; docs/faults.md).
+    try {
+      monitor_->reconfigure();
+    } catch (...) {
+      stats_->output_errors.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
 void Blade::close() noexcept {
   for (auto& sink : sinks_) sink->close();
+  if (fault_log_) {
+    std::fclose(fault_log_);
+    fault_log_ = nullptr;
+  }
 }
 
 // ---- Service -------------------------------------------------------------------------------
@@ -221,6 +286,16 @@ std::string Service::stats_json() const {
     b->stats().latency.merge_into(merged);
     c["name"] = b->name();
     c["input"] = b->spec().input;
+    if (b->monitored()) {
+      nlohmann::json excluded = nlohmann::json::array();
+      const auto names = b->model().layout.channel_names();
+      for (int ch = 0; ch < b->model().n_channels; ++ch)
+        if (b->excluded(ch)) excluded.push_back(names[static_cast<std::size_t>(ch)]);
+      c["faults"] = {{"excluded", excluded},
+                     {"detected", b->fault_events(FaultEventKind::detected)},
+                     {"isolated", b->fault_events(FaultEventKind::isolated)},
+                     {"restored", b->fault_events(FaultEventKind::restored)}};
+    }
     c["latency_us"] = {{"p50", b->stats().latency.quantile_us(0.5)},
                        {"p99", b->stats().latency.quantile_us(0.99)},
                        {"max", b->stats().latency.max_us()}};

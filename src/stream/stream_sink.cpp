@@ -114,6 +114,7 @@ class LogSink final : public Sink {
     header_ = "time,xi,v,w,phi";
     if (o.with_u) header_ += ",u";
     if (o.with_truth) header_ += ",v_truth,w_truth,phi_truth";
+    if (o.with_excluded) header_ += ",excluded";
     header_ += '\n';
     capacity_ = std::max<std::size_t>(8u << 20, 4 * o.flush_bytes);
     front_.reserve(capacity_);
@@ -151,6 +152,10 @@ class LogSink final : public Sink {
           front_ += ',';
           if (a) append_number(front_, a[i]);
         }
+      if (options_.with_excluded) {
+        front_ += ',';
+        append_number(front_, f.excluded);
+      }
       front_ += '\n';
     }
     if (before == 0) oldest_ = Clock::now();

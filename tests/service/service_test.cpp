@@ -466,6 +466,64 @@ TEST(ServeLiveView, StatsAreServedAtSlashStatsWhileFramesFlow) {
   EXPECT_EQ(serve.wait(), 0) << serve.err();
 }
 
+// ---- sensor faults (issue 10) -------------------------------------------------------------
+
+TEST(ServeSensorFaults, ABiasedChannelIsIsolatedLoggedAndShownInStats) {
+  // The 5-sensor beam with 3 modes (redundancy everywhere) and a faults: block; a bias of 10
+  // sigma on s3_sg1_axial from t = 200 s, replayed through serve with a shape log.
+  TempDir dir;
+  std::string text = read_text(BEAMSENSE_SOURCE_DIR "/examples/circular-beam-5-sensors.yaml");
+  for (std::size_t at = text.find("count: 5"); at != std::string::npos; at = text.find("count: 5"))
+    text.replace(at, 8, "count: 3");
+  text += "\nfaults: {sigma_axial: 2.0e-6, sigma_shear: 2.0e-6}\n";
+  const fs::path config = dir.path / "c.yaml", strains = dir.path / "s.csv", log = dir.path / "shape.csv";
+  std::ofstream(config) << text;
+  ASSERT_EQ(run({"simulate", "-c", config.string(), "--load", "Fy=60,Fz=150,Mt=40", "--noise-sigma", "2e-6",
+                 "--frames", "400", "--strains", strains.string()}, dir.path), 0);
+  // Add the bias with the CSV's own column order.
+  std::vector<std::string> lines = rows(strains);
+  std::vector<std::string> header;
+  {
+    std::stringstream h(read_text(strains).substr(0, read_text(strains).find('\n')));
+    for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
+  }
+  const auto column = static_cast<std::size_t>(std::find(header.begin(), header.end(), "s3_sg1_axial") - header.begin());
+  ASSERT_LT(column, header.size());
+  std::string out = read_text(strains).substr(0, read_text(strains).find('\n') + 1);
+  for (const std::string& line : lines) {
+    std::vector<std::string> cells;
+    std::stringstream l(line);
+    for (std::string cell; std::getline(l, cell, ',');) cells.push_back(cell);
+    if (std::stod(cells[0]) >= 200.0) cells[column] = fmt::format("{:.17g}", std::stod(cells[column]) + 2e-5);
+    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+    out += '\n';
+  }
+  std::ofstream(strains) << out;
+
+  const fs::path stats = dir.path / "stats.json";
+  Process serve({"serve", "--blade", fmt::format("config={},input=replay:{},log={},name=A", config.string(),
+                                                 strains.string(), log.string()),
+                 "--stats-json", stats.string()},
+                dir.path, "serve");
+  ASSERT_EQ(serve.wait(), 0) << serve.err();
+  const std::vector<std::string> faults = rows(dir.path / "shape.faults.csv");
+  ASSERT_GE(faults.size(), 2u) << read_text(dir.path / "shape.faults.csv");
+  EXPECT_NE(faults[0].find(",s3_sg1_axial,detected,"), std::string::npos) << faults[0];
+  EXPECT_NE(faults[1].find(",s3_sg1_axial,isolated,"), std::string::npos) << faults[1];
+  EXPECT_GE(std::stod(faults[1]), 200.0);
+  EXPECT_LE(std::stod(faults[1]), 250.0);
+  const nlohmann::json s = stats_of(stats);
+  EXPECT_EQ(s["blades"][0]["faults"]["excluded"], nlohmann::json::array({"s3_sg1_axial"}));
+  EXPECT_EQ(s["blades"][0]["faults"]["isolated"], 1);
+  EXPECT_EQ(s["frames"], 400);
+  // The shape log's last column: the channels left out of each frame.
+  const std::string shape = read_text(log);
+  EXPECT_EQ(shape.substr(0, shape.find('\n')), "time,xi,v,w,phi,excluded");
+  const std::vector<std::string> last = rows(log);
+  EXPECT_EQ(last.back().substr(last.back().rfind(',') + 1), "1");
+  EXPECT_EQ(last.front().substr(last.front().rfind(',') + 1), "0");
+}
+
 TEST(ServeCli, BadInputIsReportedWithExitStatus2) {
   TempDir dir;
   Process p({"serve", "-c", kExample, "--input", "tcp://127.0.0.1:1"}, dir.path, "p");

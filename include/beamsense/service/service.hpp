@@ -5,6 +5,8 @@
 /// and its Sinks (output stream, log). Blade::step pulls one record, solves it and pushes the
 /// shape everywhere without allocating or throwing; Service runs one thread per blade.
 #include <atomic>
+#include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,11 +15,13 @@
 
 #include "beamsense/core/model.hpp"
 #include "beamsense/core/solve.hpp"
+#include "beamsense/faults/monitor.hpp"
 #include "beamsense/stream/stream.hpp"
 
 namespace beamsense {
 
-/// One blade: `--blade config=C,input=URI[,output=URI][,log=FILE][,truth=yes][,name=N]`.
+/// One blade: `--blade config=C,input=URI[,output=URI][,log=FILE][,truth=yes][,name=N]
+/// [,faults=yes|no][,fault_log=FILE]`.
 struct BladeSpec {
   std::string name;    ///< shown in stats and the live view; default: the config file's stem
   std::string config;  ///< YAML configuration
@@ -27,6 +31,12 @@ struct BladeSpec {
   /// Each input record carries, after the strain channels, the truth at Model::points:
   /// v[P], w[P], phi[P] (3 P more doubles). Logged as v_truth,w_truth,phi_truth.
   bool truth = false;
+  /// The fault monitor (docs/faults.md): on when the config has a `faults:` block, or with
+  /// faults=yes (then its defaults); faults=no turns it off.
+  enum class Faults { config, yes, no } faults = Faults::config;
+  /// Fault log CSV (time,channel,event,statistic,cause), flushed per event; default with a
+  /// monitor and a log: <log without .csv>.faults.csv.
+  std::string fault_log;
 };
 
 struct ServiceOptions {
@@ -78,8 +88,18 @@ class Blade {
   const stream::Source& source() const { return *source_; }
   /// Doubles per input record (channels + truth), time excluded.
   int record_values() const { return record_values_; }
+  /// The fault monitor, or nullptr. Read from other threads only through the atomics below.
+  bool monitored() const { return monitor_ != nullptr; }
+  /// Whether channel c (canonical) is left out now; safe from any thread.
+  bool excluded(int c) const { return excluded_flags_[static_cast<std::size_t>(c)].load(std::memory_order_relaxed) != 0; }
+  /// Fault events so far, by kind (detected, isolated, restored); safe from any thread.
+  std::uint64_t fault_events(FaultEventKind kind) const {
+    return fault_events_[static_cast<std::size_t>(kind)].load(std::memory_order_relaxed);
+  }
 
  private:
+  void record_fault_events() noexcept;
+
   int index_;
   BladeSpec spec_;
   std::unique_ptr<Model> model_;
@@ -91,6 +111,11 @@ class Blade {
   Eigen::VectorXd channels_;
   int record_values_ = 0;
   FramePublisher* publisher_ = nullptr;
+  std::unique_ptr<FaultMonitor> monitor_;
+  std::FILE* fault_log_ = nullptr;
+  std::vector<std::string> channel_names_;
+  std::unique_ptr<std::atomic<std::uint8_t>[]> excluded_flags_;
+  std::atomic<std::uint64_t> fault_events_[3] = {};
 };
 
 struct RunResult {

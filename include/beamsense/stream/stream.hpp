@@ -188,6 +188,7 @@ struct OutFrame {
   const double* xi = nullptr;
   const double *v = nullptr, *w = nullptr, *phi = nullptr, *u = nullptr;  ///< u may be null
   const double *truth_v = nullptr, *truth_w = nullptr, *truth_phi = nullptr;  ///< may be null
+  int excluded = 0;  ///< channels left out of the frame (fault monitor; LogOptions::with_excluded)
 };
 
 class Sink {
@@ -211,6 +212,7 @@ std::unique_ptr<Sink> make_output(const Endpoint& endpoint, int points, StreamSt
 struct LogOptions {
   bool with_u = false;              ///< add the `u` column (exact kinematics)
   bool with_truth = false;          ///< add v_truth, w_truth, phi_truth columns
+  bool with_excluded = false;       ///< add the `excluded` column (channels left out, docs/faults.md)
   double flush_interval = 0.05;     ///< [s] longest time a row waits in memory
   std::size_t flush_bytes = 256 * 1024;  ///< ... or this many buffered bytes
   double max_mb = 0.0;              ///< rotate when the file would exceed this (0: never)
