@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <system_error>
@@ -14,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/io/text.hpp"
 
 namespace beamsense {
@@ -95,6 +97,12 @@ void AtomicOutputFile::commit() {
 }
 
 void append_number(std::string& out, double value) {
+  // std::to_chars keeps the sign bit of a NaN ("-nan", e.g. from an overflowed 0 * inf);
+  // the documented form is "nan" whatever the sign (docs/file-formats.md).
+  if (std::isnan(value)) {
+    out += "nan";
+    return;
+  }
   char buf[32];
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, value);  // shortest round trip
   (void)ec;                                                            // 32 characters always suffice for a double
@@ -105,17 +113,13 @@ namespace {
 
 // ---- reading ------------------------------------------------------------------------
 
-constexpr std::size_t kMaxShownText = 40;
-
-std::string shown(std::string_view text) {
-  if (text.size() <= kMaxShownText) return std::string(text);
-  return std::string(text.substr(0, kMaxShownText)) + "...";
-}
-
 /// Buffered reader of physical lines; the returned view is valid until the next call.
 class LineReader {
  public:
-  explicit LineReader(const std::filesystem::path& path) : source_(path.string()), buffer_(1 << 20) {
+  // The buffer holds the longest line allowed and its "\r\n": it never grows, so a file
+  // without line ends (`--strains /dev/zero`) fails at the limit instead of filling memory.
+  explicit LineReader(const std::filesystem::path& path)
+      : source_(path.string()), buffer_(limits::max_csv_line_bytes + 2) {
     file_ = std::fopen(path.c_str(), "rb");
     if (file_ == nullptr) {
       const int err = errno;
@@ -153,6 +157,7 @@ class LineReader {
   std::string_view finish(std::string_view line) {
     ++row_;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.size() > limits::max_csv_line_bytes) too_long();
     if (row_ == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 BOM
     return line;
   }
@@ -162,7 +167,10 @@ class LineReader {
     if (begin_ > 0) std::memmove(buffer_.data(), buffer_.data() + begin_, rest);
     begin_ = 0;
     end_ = rest;
-    if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+    if (end_ == buffer_.size()) {  // a full buffer without a line end
+      ++row_;
+      too_long();
+    }
     const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
     end_ += got;
     if (got == 0) {
@@ -173,6 +181,13 @@ class LineReader {
       }
       eof_ = true;
     }
+  }
+
+  [[noreturn]] void too_long() const {
+    throw CsvError(fmt::format("{}:{}: the line is longer than {} bytes (the limit, docs/file-formats.md "
+                               "\"Limits\"); expected a CSV text file with lines of at most {} bytes",
+                               source_, row_, limits::max_csv_line_bytes, limits::max_csv_line_bytes),
+                   source_, static_cast<int>(row_));
   }
 
   std::string source_;
@@ -200,7 +215,7 @@ std::vector<std::string> header_names(std::string_view header, const std::string
                      hrow, col);
     if (const auto [it, fresh] = seen.emplace(name, col); !fresh)
       throw CsvError(fmt::format("{}:{}: column {} '{}': duplicate of column {}; expected each column name once", src,
-                                 hrow, col, name, it->second),
+                                 hrow, col, quoted_excerpt(name), it->second),
                      src, hrow, col);
     names.emplace_back(name);
     if (comma == std::string_view::npos) break;
@@ -243,7 +258,7 @@ class MappedCsv {
       } else {
         slot_.push_back(-1);
         warnings.push_back(
-            fmt::format("{}:{}: column {} '{}' is not a {} of '{}'; ignored", src, hrow, c + 1, name, noun, what));
+            fmt::format("{}:{}: column {} '{}' is not a {} of '{}'; ignored", src, hrow, c + 1, quoted_excerpt(name), noun, what));
       }
     }
 
@@ -301,18 +316,15 @@ class MappedCsv {
   }
 
   void parse_number(std::string_view text, std::size_t col, double& out) const {
-    const char* first = text.data();
-    const char* last = first + text.size();
-    if (first != last && *first == '+') ++first;  // from_chars does not take a plus sign
-    const auto [ptr, ec] = std::from_chars(first, last, out);
-    if (ec == std::errc() && ptr == last && first != last) return;
+    const std::errc ec = parse_decimal(text, out);  // one sign at most: "+-1" is refused
+    if (ec == std::errc()) return;
     const int row = static_cast<int>(lines_.row());
     const std::string problem = text.empty() ? std::string("empty value")
                                 : ec == std::errc::result_out_of_range
-                                    ? fmt::format("number '{}' is out of the range of a double", shown(text))
-                                    : fmt::format("malformed number '{}'", shown(text));
+                                    ? fmt::format("number '{}' is out of the range of a double", quoted_excerpt(text))
+                                    : fmt::format("malformed number '{}'", quoted_excerpt(text));
     throw CsvError(fmt::format("{}:{}: column {} '{}': {}; expected a decimal number (nan and inf are accepted)",
-                               lines_.source(), row, col + 1, names_[col], problem),
+                               lines_.source(), row, col + 1, quoted_excerpt(names_[col]), problem),
                    lines_.source(), row, static_cast<int>(col + 1));
   }
 

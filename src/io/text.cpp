@@ -2,6 +2,8 @@
 #include "beamsense/io/text.hpp"
 
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -11,7 +13,59 @@
 
 namespace beamsense {
 
-std::string read_file(const std::filesystem::path& path, std::string_view what) {
+std::errc parse_decimal(std::string_view text, double& out) noexcept {
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // from_chars takes no '+'
+  if (digits.empty()) return std::errc::invalid_argument;
+  // One sign only: "+-1" would otherwise read as -1.
+  if (digits.size() < text.size() && (digits.front() == '-' || digits.front() == '+')) return std::errc::invalid_argument;
+  const char* last = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), last, out);
+  if (ptr != last) return std::errc::invalid_argument;  // trailing text: "1e", "1..2", "1 2", "0x1"
+  if (ec != std::errc()) return ec;
+  if (std::isnan(out) && digits.back() == ')') return std::errc::invalid_argument;  // nan(payload)
+  return std::errc();
+}
+
+std::errc parse_integer_text(std::string_view text, long long& out) noexcept {
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  if (digits.empty()) return std::errc::invalid_argument;
+  if (digits.size() < text.size() && (digits.front() == '-' || digits.front() == '+')) return std::errc::invalid_argument;
+  const char* last = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), last, out);
+  if (ptr != last) return std::errc::invalid_argument;
+  return ec;
+}
+
+std::string quoted_excerpt(std::string_view text, std::size_t max_chars) {
+  const bool cut = text.size() > max_chars;
+  if (cut) {
+    text = text.substr(0, max_chars > 3 ? max_chars - 3 : 0);  // room for the "..."
+    // Do not end inside a UTF-8 sequence: drop continuation bytes and their lead byte.
+    std::size_t n = text.size();
+    while (n > 0 && (static_cast<unsigned char>(text[n - 1]) & 0xC0) == 0x80) --n;
+    if (n > 0 && static_cast<unsigned char>(text[n - 1]) >= 0xC0) --n;
+    if (n + 4 >= text.size()) text = text.substr(0, n);  // only a cut sequence (<= 4 bytes) is dropped
+  }
+  std::string out;
+  out.reserve(text.size() + 3);
+  static constexpr char hex[] = "0123456789abcdef";
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {  // control bytes (binary garbage, NUL) are shown, not echoed
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  if (cut) out += "...";
+  return out;
+}
+
+std::string read_file(const std::filesystem::path& path, std::string_view what, std::size_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno;
@@ -24,7 +78,18 @@ std::string read_file(const std::filesystem::path& path, std::string_view what) 
   // C API's out-of-memory test). read() fails loudly.
   std::string text;
   char buffer[1 << 16];
-  while (in.read(buffer, sizeof buffer), in.gcount() > 0) text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  std::error_code ec;
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size <= max_bytes)
+    text.reserve(static_cast<std::size_t>(size));
+  while (in.read(buffer, sizeof buffer), in.gcount() > 0) {
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (got > max_bytes - text.size())  // checked before growing: a device never ends
+      throw InputError(fmt::format("{}: the file is larger than {} bytes (the limit for a {} read whole, "
+                                   "docs/file-formats.md \"Limits\"); expected a smaller {}",
+                                   path.string(), max_bytes, what, what),
+                       path.string());
+    text.append(buffer, got);
+  }
   if (in.bad())
     throw InputError(fmt::format("{}: read error; expected a readable {}", path.string(), what), path.string());
   return text;

@@ -13,9 +13,11 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/limits.hpp"
 #include "error_message.hpp"
 
 namespace beamsense {
@@ -168,21 +170,58 @@ TEST_F(CsvTest, WrongVectorSizeIsAProgrammingError) {
 }
 
 TEST_F(CsvTest, ReadsAcrossBufferBoundariesAndLongLines) {
-  // Rows spanning the 1 MiB read buffer many times, and a header longer than the buffer.
+  // Rows spanning the read buffer's boundary many times, and a header just under the line
+  // limit (limits::max_csv_line_bytes) with the most channels a layout may have.
   std::vector<std::string> names;
-  for (int i = 0; i < 90000; ++i) names.push_back("s1_sensor-number-" + std::to_string(i) + "_axial");
+  const std::size_t n = limits::max_channels;
+  for (std::size_t i = 0; i < n; ++i) names.push_back(fmt::format("s1_sensor-number-{:0>80}_axial", i));
   std::string text = "time";
-  for (const auto& n : names) text += "," + n;
+  for (const auto& name : names) text += "," + name;
+  ASSERT_LE(text.size(), limits::max_csv_line_bytes);
+  ASSERT_GT(text.size(), limits::max_csv_line_bytes * 9 / 10);
   text += "\n";
-  for (int r = 0; r < 3; ++r) {
+  const int rows = 40;
+  for (int r = 0; r < rows; ++r) {
     text += std::to_string(r);
-    for (int i = 0; i < 90000; ++i) text += "," + std::to_string(r * 100000 + i);
+    for (std::size_t i = 0; i < n; ++i) text += "," + std::to_string(r * 100000 + static_cast<int>(i));
     text += "\n";
   }
+  ASSERT_GT(text.size(), 2 * limits::max_csv_line_bytes);
   const StrainCsv csv = read_strain_csv(file("wide.csv", text), names);
-  ASSERT_EQ(csv.values.rows(), 3);
-  for (int r = 0; r < 3; ++r)
-    for (int i : {0, 1, 45000, 89999}) EXPECT_EQ(csv.values(r, i), r * 100000 + i) << r << " " << i;
+  ASSERT_EQ(csv.values.rows(), rows);
+  for (int r = 0; r < rows; ++r)
+    for (int i : {0, 1, 4500, 9999}) EXPECT_EQ(csv.values(r, i), r * 100000 + i) << r << " " << i;
+}
+
+// Pins: a CSV line longer than limits::max_csv_line_bytes is an input error naming the file and
+// row (the reader's buffer used to double without bound: `--strains /dev/zero` grew until killed);
+// a line of exactly the limit is read.
+TEST_F(CsvTest, LineLengthLimitJustUnderAndJustOver) {
+  const std::size_t max = limits::max_csv_line_bytes;
+  const std::string under = "0," + std::string(max - 3, ' ') + "1";  // trimmed spaces: a valid cell
+  ASSERT_EQ(under.size(), max);
+  const StrainCsv ok = read_strain_csv(file("under.csv", "time,a\n" + under + "\r\n1,2\n"), {"a"});
+  ASSERT_EQ(ok.values.rows(), 2);
+  EXPECT_EQ(ok.values(0, 0), 1.0);
+
+  for (const std::string& end : {std::string("\n"), std::string()}) {  // with and without a line end
+    const CsvError e = strain_error("time,a\n" + under + " " + end, {"a"});
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find(fmt::format(":2: the line is longer than {} bytes", max)), std::string::npos)
+        << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 300u);
+  }
+}
+
+// Pins: a file without line ends that never ends (/dev/zero) fails at the line limit instead
+// of growing memory until the process is killed.
+TEST_F(CsvTest, DevZeroFailsAtTheLineLimit) {
+  try {
+    StrainCsvReader reader("/dev/zero", {"a"});
+    ADD_FAILURE() << "no error for /dev/zero";
+  } catch (const CsvError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero:1: the line is longer than"), std::string::npos) << e.what();
+  }
 }
 
 // ---- one test per bad strain file -------------------------------------------------------
@@ -218,6 +257,45 @@ TEST_F(CsvTest, MalformedNumberNamesRowColumnAndText) {
   EXPECT_EQ(e.source(), path("in.csv"));
   EXPECT_EQ(e.line(), 3);
   EXPECT_EQ(e.column(), 2);
+}
+
+// Pins: "+-1" used to be read as -1 (the '+' was skipped, then from_chars took "-1"); every
+// malformed number is refused naming the file, row, column and channel.
+TEST_F(CsvTest, MalformedNumbersAreRefusedNotReadAsSomethingElse) {
+  for (const std::string cell : {"+-1", "-+1", "++1", "--1", "1e", "1e+", "1..2", "1 2", "0x1", "0x1p3", "nan(1)",
+                                 "1,5e3x", "+", "-", "."}) {
+    if (cell.find(',') != std::string::npos) continue;
+    const CsvError e = strain_error("time,a,b\n0,1,2\n0.1," + cell + ",2\n");
+    EXPECT_EQ(std::string(e.what()), path("in.csv") + ":3: column 2 'a': malformed number '" + cell +
+                                         "'; expected a decimal number (nan and inf are accepted)")
+        << cell;
+    EXPECT_EQ(e.line(), 3) << cell;
+    EXPECT_EQ(e.column(), 2) << cell;
+  }
+}
+
+// Pins: the documented non-finite words (docs/file-formats.md) with one sign are still read.
+TEST_F(CsvTest, NonFiniteWordsWithOneSignAreRead) {
+  const StrainCsv csv =
+      read_strain_csv(file("in.csv", "time,a,b\n0,+inf,-nan\n1,Infinity,+NAN\n2,+1.5,-2.5e-3\n"), {"a", "b"});
+  ASSERT_EQ(csv.values.rows(), 3);
+  EXPECT_EQ(csv.values(0, 0), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(csv.values(0, 1)));
+  EXPECT_EQ(csv.values(1, 0), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(csv.values(1, 1)));
+  EXPECT_EQ(csv.values(2, 0), 1.5);
+  EXPECT_EQ(csv.values(2, 1), -2.5e-3);
+}
+
+// Pins: a 1 MB malformed cell (or binary garbage) is not echoed whole into the message.
+TEST_F(CsvTest, AHugeMalformedCellIsQuotedCut) {
+  std::string garbage(1'000'000, 'x');
+  garbage[10] = '\x01';
+  const CsvError e = strain_error("time,a,b\n0," + garbage + ",2\n");
+  const std::string what = e.what();
+  EXPECT_LT(what.size(), 300u);
+  EXPECT_NE(what.find(":2: column 2 'a': malformed number 'xxxxxxxxxx\\x01xxx"), std::string::npos) << what;
+  EXPECT_NE(what.find("...'"), std::string::npos) << what;
 }
 
 TEST_F(CsvTest, MalformedTimeIsReportedInTheTimeColumn) {
@@ -336,6 +414,26 @@ TEST_F(CsvTest, NumbersAreWrittenShortest) {
     s += ' ';
   }
   EXPECT_EQ(s, "0.1 1e-06 -3 1e+22 0 ");
+}
+
+// Pins: a NaN with its sign bit set (e.g. from an overflowed product) was written "-nan";
+// every writer writes "nan", "inf", "-inf" (docs/file-formats.md).
+TEST_F(CsvTest, NonFiniteNumbersAreWrittenAsDocumented) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  ASSERT_TRUE(std::signbit(-nan));
+  std::string s;
+  for (double x : {nan, -nan, inf, -inf}) {
+    append_number(s, x);
+    s += ' ';
+  }
+  EXPECT_EQ(s, "nan nan inf -inf ");
+
+  const fs::path p = dir_ / "shape.csv";
+  ShapeCsvWriter writer(p);
+  writer.write(ShapeRow{0.0, 0.5, -nan, -inf, -nan, 0.0});
+  writer.commit();
+  EXPECT_EQ(slurp(p), "time,xi,v,w,phi\n0,0.5,nan,-inf,nan\n");
 }
 
 TEST_F(CsvTest, WriterWithoutCommitLeavesAnExistingFileUntouchedAndNoTemporary) {
