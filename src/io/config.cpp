@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -19,7 +20,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/io/modes_file.hpp"
+#include "beamsense/io/text.hpp"
 #include "section_types.hpp"
 #include "yaml_value.hpp"
 
@@ -155,11 +158,20 @@ BladePropertyTable parse_blade_properties(const Value& v, double length) {
 
 std::vector<double> parse_stations(const Value& v, double length) {
   const std::string expected = fmt::format("a list of span positions in m, increasing, in (0, {}]", length);
-  const std::vector<double> xi = v.increasing_numbers(expected, 1);
-  for (std::size_t i = 0; i < xi.size(); ++i) {
-    if (xi[i] <= 0.0) v.at(i).fail(fmt::format("station {} m is not beyond the root", xi[i]), expected);
-    if (xi[i] > length)
-      v.at(i).fail(fmt::format("station {} m is beyond the beam length {} m", xi[i], length), expected);
+  const std::size_t n = v.expect_sequence(expected, 1);
+  if (n > limits::max_stations)  // before reading any entry
+    v.fail(fmt::format("{} stations is more than the limit of {}", n, limits::max_stations),
+           fmt::format("at most {} stations (docs/file-formats.md \"Limits\")", limits::max_stations));
+  std::vector<double> xi;
+  xi.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {  // each entry checked as it is read: the first bad one fails
+    const Value entry = v.at(i);
+    const double x = entry.number(expected);
+    if (i > 0 && !(x > xi.back()))
+      entry.fail(fmt::format("{} is not greater than the previous value {}", x, xi.back()), expected);
+    if (x <= 0.0) entry.fail(fmt::format("station {} m is not beyond the root", x), expected);
+    if (x > length) entry.fail(fmt::format("station {} m is beyond the beam length {} m", x, length), expected);
+    xi.push_back(x);
   }
   return xi;
 }
@@ -174,7 +186,7 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
   v.check_keys(allowed, expected, [&](const std::string& key) {
     for (const SectionType& other : section_types())
       if (std::find(other.placement_keys.begin(), other.placement_keys.end(), key) != other.placement_keys.end())
-        return fmt::format("'{}' places a sensor on a {} section, not on a {} section", key, other.name, own.name);
+        return fmt::format("'{}' places a sensor on a {} section, not on a {} section", quoted_excerpt(key), other.name, own.name);
     return std::string();
   });
 
@@ -184,7 +196,7 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
   if (sensor.id.empty() || !std::all_of(sensor.id.begin(), sensor.id.end(), [](char c) {
         return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-';
       }))
-    id.fail(fmt::format("'{}' is not a valid sensor id", sensor.id),
+    id.fail(fmt::format("'{}' is not a valid sensor id", quoted_excerpt(sensor.id)),
             "letters, digits and '-' only (the id is part of channel names s<station>_<id>_axial)");
   sensor.kind =
       v.require("kind", one_of(enum_names(kSensorKindNames))).choice(kSensorKindNames, "sensor kind");
@@ -233,6 +245,9 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
 std::vector<Sensor> parse_sensors(const Value& v, const Section& section) {
   const SectionType& type = section_type_of(section);
   const std::size_t n = v.expect_sequence("a list of sensors {id, kind, placement}", 1);
+  if (n > limits::max_channels)  // each sensor has at least one channel
+    v.fail(fmt::format("{} sensors is more than the limit of {} channels", n, limits::max_channels),
+           fmt::format("at most {} channels (docs/file-formats.md \"Limits\")", limits::max_channels));
   std::vector<Sensor> sensors;
   std::map<std::string, int> first_line;
   for (std::size_t i = 0; i < n; ++i) {
@@ -260,6 +275,10 @@ ModeSource parse_mode_source(const Value& v, const fs::path& base_dir) {
   const Value count = v.require("count", count_form);
   m.count = count.integer(count_form);
   if (m.count < 0) count.fail(fmt::format("{} is negative", m.count), count_form);
+  if (m.count > limits::max_modes_per_direction)
+    count.fail(fmt::format("{} modes is more than the limit of {}", m.count, limits::max_modes_per_direction),
+               fmt::format("at most {} modes per direction (docs/file-formats.md \"Limits\")",
+                           limits::max_modes_per_direction));
   const Value path = v.get("path");
   if (m.kind == ModeSource::Kind::analytic) {
     if (path.present()) path.fail("path is only read with source: file", "no path for analytic modes");
@@ -296,7 +315,7 @@ ModelOptions parse_options(const Value& v, double length) {
   if (!v.present()) return o;
   static constexpr std::string_view keys[] = {"allow_underdetermined", "kinematics",        "axial_stretch",
                                               "output_points",         "integration_steps", "rank_tolerance",
-                                              "integration_order"};
+                                              "integration_order",     "max_strain"};
   v.check_keys(keys, "a map of model options (docs/config.md)");
   if (v.has("allow_underdetermined"))
     o.allow_underdetermined = v.get("allow_underdetermined").boolean("true or false");
@@ -322,6 +341,16 @@ ModelOptions parse_options(const Value& v, double length) {
     if (o.integration_order != 2 && o.integration_order != 4)
       order.fail(fmt::format("{} is neither 2 nor 4", o.integration_order), "2 or 4");
   }
+  if (v.has("max_strain")) {
+    const Value limit = v.get("max_strain");
+    constexpr std::string_view form =
+        "the largest plausible |strain| of a reading, dimensionless (a number > 0; .inf turns the check off)";
+    const std::string text = limit.text(form);
+    if (text == ".inf" || text == "inf" || text == ".Inf" || text == ".INF")
+      o.max_abs_strain = std::numeric_limits<double>::infinity();
+    else
+      o.max_abs_strain = limit.number_where([](double x) { return x > 0.0; }, form);
+  }
   if (v.has("rank_tolerance"))
     o.rank_tolerance =
         v.get("rank_tolerance")
@@ -342,10 +371,10 @@ std::vector<std::string> parse_channels(const Value& v, const SensorLayout& layo
     std::string name = c.text(form);
     if (std::find(canonical.begin(), canonical.end(), name) == canonical.end()) {
       std::vector<std::string_view> all(canonical.begin(), canonical.end());
-      c.fail(fmt::format("unknown channel '{}'{}", name, suggestion(name, all)), form);
+      c.fail(fmt::format("unknown channel '{}'{}", quoted_excerpt(name), suggestion(name, all)), form);
     }
     if (const auto [it, fresh] = first_line.emplace(name, c.line()); !fresh)
-      c.fail(fmt::format("channel '{}' repeats (first at line {})", name, it->second), form);
+      c.fail(fmt::format("channel '{}' repeats (first at line {})", quoted_excerpt(name), it->second), form);
     names.push_back(std::move(name));
   }
   std::vector<std::string> missing;
@@ -378,6 +407,12 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   const std::vector<double> xi = parse_stations(stations, c.beam.length);
   const Value sensors = top.require("sensors", "a list of sensors {id, kind, placement}");
   const std::vector<Sensor> pattern = parse_sensors(sensors, *c.section);
+  std::size_t per_station = 0;
+  for (const Sensor& sensor : pattern) per_station += sensor.kind == SensorKind::rosette ? 2 : 1;
+  if (per_station * xi.size() > limits::max_channels)
+    sensors.fail(fmt::format("{} stations x {} channels per station = {} channels is more than the limit of {}",
+                             xi.size(), per_station, per_station * xi.size(), limits::max_channels),
+                 fmt::format("at most {} channels (docs/file-formats.md \"Limits\")", limits::max_channels));
   for (const double x : xi) c.layout.stations.push_back(Station{x, pattern});
   sensors.located("a valid sensor layout", [&] { c.layout.validate(c.beam.length); });
 
@@ -388,6 +423,10 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   c.chordwise = parse_mode_source(modes.get("chordwise"), base_dir);
   c.flapwise = parse_mode_source(modes.get("flapwise"), base_dir);
   c.torsion = parse_mode_source(modes.get("torsion"), base_dir);
+  // No mode in any direction reconstructs v = w = phi = 0 whatever the strains: not a model.
+  if (c.chordwise.count + c.flapwise.count + c.torsion.count == 0)
+    modes.fail("no mode in any direction (every count is 0 or no direction is given)",
+               "at least one direction with count >= 1, e.g. {flapwise: {count: 3}}");
 
   c.options = parse_options(top.get("options"), c.beam.length);
   c.channels = parse_channels(top.get("channels"), c.layout);

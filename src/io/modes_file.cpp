@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include "beamsense/io/csv.hpp"
+#include "beamsense/io/limits.hpp"
 #include "yaml_value.hpp"
 
 namespace beamsense {
@@ -65,6 +66,14 @@ ModesFile read_modes_file(const fs::path& path, double length) {
   f.modes_line = modes.line();
   const std::size_t n = modes.expect_sequence("a list of modes {direction, frequency_hz, value, d1, d2}");
   const std::string values_form = fmt::format("{} numbers, one per xi", f.xi.size());
+  const std::string limit_form = fmt::format("at most {} modes per direction (docs/file-formats.md \"Limits\")",
+                                             limits::max_modes_per_direction);
+  constexpr std::size_t directions = kBendingTorsionNames.size();
+  if (n > directions * static_cast<std::size_t>(limits::max_modes_per_direction))  // before reading any mode
+    modes.fail(fmt::format("{} modes is more than {} directions x the limit of {}", n, directions,
+                           limits::max_modes_per_direction),
+               limit_form);
+  std::map<ModeDirection, int> per_direction;
   for (std::size_t i = 0; i < n; ++i) {
     const Value m = modes.at(i);
     static constexpr std::string_view mode_keys[] = {"direction", "frequency_hz", "value", "d1", "d2"};
@@ -72,7 +81,11 @@ ModesFile read_modes_file(const fs::path& path, double length) {
     ModesFileMode mode;
     mode.path = m.path();
     mode.line = m.line();
-    mode.direction = m.require("direction", one_of(enum_names(kBendingTorsionNames))).choice(kBendingTorsionNames, "direction");
+    const Value direction = m.require("direction", one_of(enum_names(kBendingTorsionNames)));
+    mode.direction = direction.choice(kBendingTorsionNames, "direction");
+    if (++per_direction[mode.direction] > limits::max_modes_per_direction)
+      direction.fail(fmt::format("more than {} {} modes", limits::max_modes_per_direction, to_string(mode.direction)),
+                     limit_form);
     if (m.has("frequency_hz"))
       mode.frequency_hz = m.get("frequency_hz").number_where(nonnegative, "a frequency in Hz (>= 0)");
     for (const auto& [key, out] :

@@ -1,9 +1,11 @@
 // The section types of a config, one entry each (section_types.hpp, docs/config.md).
 #include "section_types.hpp"
 
+#include <cmath>
 #include <numbers>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/text.hpp"
 
 namespace beamsense::io_detail {
 namespace {
@@ -42,8 +44,21 @@ SectionPoint place_on_circle(const Value& v, const Section& section, bool& place
   const Value angle = v.get("angle_deg");
   if (!angle.present()) return {};
   placed = true;
-  const double deg = angle.number("an angle in degrees");
-  return circle.at_angle(deg * std::numbers::pi / 180.0);
+  // A non-finite angle (.nan, .inf, or 1e308 degrees, infinite in radians) would give a NaN
+  // position with no location: name the file, line and sensor.
+  constexpr std::string_view form = "a finite angle in degrees";
+  const std::string text = angle.text(form);
+  double deg = 0.0;
+  const bool number = parse_decimal(text, deg) == std::errc() && std::isfinite(deg);
+  const double rad = deg * std::numbers::pi / 180.0;
+  if (!number || !std::isfinite(rad)) {
+    const Value id = v.get("id");
+    const std::string who =
+        id.present() && id.is_scalar() ? fmt::format("sensor '{}': ", quoted_excerpt(id.text(""))) : std::string();
+    angle.fail(fmt::format("{}angle '{}' is not {}", who, quoted_excerpt(text), number ? "finite in radians" : "a finite number"),
+               form);
+  }
+  return circle.at_angle(rad);
 }
 
 SectionPoint place_on_rectangle(const Value& v, const Section& section, bool& placed) {
@@ -108,7 +123,7 @@ std::shared_ptr<const Section> parse_section(const Value& v) {
   const std::string name = type.text(one_of(names));
   for (const SectionType& t : section_types())
     if (t.name == name) return t.parse(v);
-  type.fail(fmt::format("unknown section type '{}'{}", name, suggestion(name, names)), one_of(names));
+  type.fail(fmt::format("unknown section type '{}'{}", quoted_excerpt(name), suggestion(name, names)), one_of(names));
 }
 
 }  // namespace beamsense::io_detail

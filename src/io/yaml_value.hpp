@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <span>
 #include <string>
@@ -18,6 +19,7 @@
 
 #include "beamsense/core/enum_names.hpp"
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/text.hpp"
 
 namespace beamsense::io_detail {
 
@@ -46,6 +48,8 @@ inline std::string suggestion(std::string_view word, Names names) {
   std::string_view best;
   std::size_t best_distance = 3;
   for (const std::string_view name : names) {
+    // Lengths 3 or more apart are 3 or more edits apart: no quadratic work on a huge word.
+    if (word.size() > name.size() + 2 || name.size() > word.size() + 2) continue;
     const std::size_t d = edit_distance(word, name);
     if (d < best_distance && d < name.size()) {
       best = name;
@@ -118,7 +122,7 @@ class Value {
       const Value key(*source_, it->first, child_path(it->first.Scalar()), line_of(it->first, line_));
       const std::string name = it->first.Scalar();
       if (const auto [at, fresh] = seen.emplace(name, key.line()); !fresh)
-        key.fail(fmt::format("duplicate key '{}' (first at line {})", name, at->second), "each key once");
+        key.fail(fmt::format("duplicate key '{}' (first at line {})", quoted_excerpt(name), at->second), "each key once");
       f(name, key);
     }
   }
@@ -129,7 +133,7 @@ class Value {
     for_each_key(expected, [&](const std::string& name, const Value& key) {
       if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) return;
       if (const std::string reason = why_not(name); !reason.empty()) key.fail(reason, expected);
-      key.fail(fmt::format("unknown key '{}'{}", name, suggestion(name, allowed)),
+      key.fail(fmt::format("unknown key '{}'{}", quoted_excerpt(name), suggestion(name, allowed)),
                fmt::format("one of {}", one_of(allowed)));
     });
   }
@@ -179,6 +183,7 @@ class Value {
   }
   bool is_sequence() const { return present() && node_.IsSequence(); }
   bool is_map() const { return present() && node_.IsMap(); }
+  bool is_scalar() const { return present() && node_.IsScalar(); }
 
   // -- scalars
   std::string text(std::string_view expected) const {
@@ -188,13 +193,10 @@ class Value {
   }
   double number(std::string_view expected) const {
     const std::string s = text(expected);
-    std::string_view digits = s;
-    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
     double value = 0.0;
-    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-    if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty())
-      fail(fmt::format("'{}' is not a number", s), expected);
-    if (!std::isfinite(value)) fail(fmt::format("'{}' is not a finite number", s), expected);
+    if (parse_decimal(s, value) != std::errc())  // one sign at most: "+-1" is refused
+      fail(fmt::format("'{}' is not a number", quoted_excerpt(s)), expected);
+    if (!std::isfinite(value)) fail(fmt::format("'{}' is not a finite number", quoted_excerpt(s)), expected);
     return value;
   }
   /// The number at `key`, required and > 0.
@@ -203,22 +205,25 @@ class Value {
   }
   double number_where(bool (*ok)(double), std::string_view expected) const {
     const double x = number(expected);
-    if (!ok(x)) fail(fmt::format("{} is out of range", text(expected)), expected);
+    if (!ok(x)) fail(fmt::format("{} is out of range", quoted_excerpt(text(expected))), expected);
     return x;
   }
   int integer(std::string_view expected) const {
     const std::string s = text(expected);
-    int value = 0;
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec != std::errc() || end != s.data() + s.size() || s.empty())
-      fail(fmt::format("'{}' is not an integer", s), expected);
+    long long wide = 0;
+    const std::errc ec = parse_integer_text(s, wide);
+    if (ec == std::errc() && (wide > std::numeric_limits<int>::max() || wide < std::numeric_limits<int>::min()))
+      fail(fmt::format("{} is beyond the range of an integer", quoted_excerpt(s)), expected);
+    const int value = static_cast<int>(wide);
+    if (ec != std::errc())
+      fail(fmt::format("'{}' is not an integer", quoted_excerpt(s)), expected);
     return value;
   }
   bool boolean(std::string_view expected) const {
     const std::string s = text(expected);
     if (s == "true") return true;
     if (s == "false") return false;
-    fail(fmt::format("'{}' is not true or false", s), expected);
+    fail(fmt::format("'{}' is not true or false", quoted_excerpt(s)), expected);
   }
   /// Index of the value in `names` (callers list enum names in enum order, so the index
   /// casts to the enum); fails with "unknown <what> '...'".
@@ -226,7 +231,7 @@ class Value {
     const std::string expected = one_of(names);
     const std::string s = text(expected);
     const auto it = std::find(names.begin(), names.end(), s);
-    if (it == names.end()) fail(fmt::format("unknown {} '{}'{}", what, s, suggestion(s, names)), expected);
+    if (it == names.end()) fail(fmt::format("unknown {} '{}'{}", what, quoted_excerpt(s), suggestion(s, names)), expected);
     return static_cast<std::size_t>(it - names.begin());
   }
   /// The enum value named by the text, from the enum's name table (core/enum_names.hpp:
@@ -237,7 +242,7 @@ class Value {
     const std::string expected = one_of(names);
     const std::string s = text(expected);
     if (const auto value = enum_from_name(table, s)) return *value;
-    fail(fmt::format("unknown {} '{}'{}", what, s, suggestion(s, names)), expected);
+    fail(fmt::format("unknown {} '{}'{}", what, quoted_excerpt(s), suggestion(s, names)), expected);
   }
   /// A list of numbers.
   std::vector<double> numbers(std::string_view expected, std::size_t min_size = 0) const {
@@ -265,7 +270,7 @@ class Value {
     return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
   }
   std::string describe() const {
-    if (node_.IsScalar()) return fmt::format("'{}'", node_.Scalar());
+    if (node_.IsScalar()) return fmt::format("'{}'", quoted_excerpt(node_.Scalar()));
     if (node_.IsSequence()) return "a list";
     if (node_.IsMap()) return "a map";
     return "nothing";

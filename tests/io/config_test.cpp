@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/limits.hpp"
+#include "beamsense/io/modes_file.hpp"
 #include "error_message.hpp"
 
 namespace beamsense {
@@ -793,6 +795,207 @@ TEST(ConfigRotorErrors, BladePropertyTableIsChecked) {
   EXPECT_EQ(error_of(with("  gj: [500, 400, 300]\n", "  ej: [500, 400, 300]\n", kBase + kTable)),
             "test.yaml:22: blade_properties.ej: unknown key 'ej' (did you mean 'gj'?); expected one of xi, ei_flap, "
             "ei_lag, gj, mass, i_flap, i_lag or cg_offset");
+}
+
+
+// ---- hardening (issue 11) ---------------------------------------------------------------
+
+// Pins: `modes: {}` (no mode in any direction) used to reconstruct v = w = phi = 0 for every
+// frame with only a note; it is a config error at the modes key.
+TEST(ConfigErrors, NoModeInAnyDirection) {
+  const std::string modes = "modes:\n  chordwise: {source: analytic, count: 5}\n  flapwise: {source: analytic, count: 5}\n"
+                            "  torsion: {source: analytic, count: 5}\n";
+  const std::string expected =
+      "test.yaml:13: modes: no mode in any direction (every count is 0 or no direction is given); expected at "
+      "least one direction with count >= 1, e.g. {flapwise: {count: 3}}";
+  EXPECT_EQ(error_of(with(modes, "modes: {}\n")), expected);
+  EXPECT_EQ(error_of(with(modes, "modes: {flapwise: {count: 0}, torsion: {count: 0}}\n")), expected);
+  // One mode in one direction is a model.
+  EXPECT_NO_THROW(parse_config(with(modes, "modes: {torsion: {count: 1}}\n"), "test.yaml"));
+}
+
+// Pins: "+-1" was read as -1 by the YAML number reader too (the '+' skipped, then "-1").
+TEST(ConfigErrors, NumberWithTwoSigns) {
+  EXPECT_EQ(error_of(with("twist: 0.0", "twist: +-1")),
+            "test.yaml:3: beam.twist: '+-1' is not a number; expected a number (rad), {linear: [theta_root, "
+            "theta_tip]} or {table: [[xi, theta], ...]} (m, rad)");
+  EXPECT_EQ(error_of(with("count: 5}\n  torsion", "count: +-5}\n  torsion")),
+            "test.yaml:15: modes.flapwise.count: '+-5' is not an integer; expected the number of modes (an integer "
+            ">= 0)");
+  EXPECT_NO_THROW(parse_config(with("twist: 0.0", "twist: +0.5"), "test.yaml"));
+}
+
+// Pins: a non-finite sensor angle names the file, line and sensor (it used to give a NaN
+// position with no location).
+TEST(ConfigErrors, NonFiniteSensorAngle) {
+  for (const std::string angle : {".nan", ".inf", "-.inf", "nan", "inf", "1e308"}) {
+    const std::string msg = error_of(with("{id: sg2, kind: rosette, angle_deg: 210}",
+                                          "{id: sg2, kind: rosette, angle_deg: " + angle + "}"));
+    EXPECT_EQ(msg.rfind("test.yaml:11: sensors[1].angle_deg: sensor 'sg2': angle '" + angle + "' is not ", 0), 0u)
+        << msg;
+    EXPECT_NE(msg.find("; expected a finite angle in degrees"), std::string::npos) << msg;
+  }
+}
+
+// Pins: options.max_strain sets ModelOptions::max_abs_strain (on by default, 1).
+TEST(ConfigForms, MaxStrainOption) {
+  EXPECT_EQ(parse_config(kBase, "test.yaml").options.max_abs_strain, ModelOptions{}.max_abs_strain);
+  EXPECT_EQ(parse_config(with("options: {output_points: [0.91]}", "options: {max_strain: 0.02}"), "test.yaml")
+                .options.max_abs_strain,
+            0.02);
+  EXPECT_TRUE(std::isinf(
+      parse_config(with("options: {output_points: [0.91]}", "options: {max_strain: .inf}"), "test.yaml")
+          .options.max_abs_strain));
+  EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {max_strain: 0}")),
+            "test.yaml:17: options.max_strain: 0 is out of range; expected the largest plausible |strain| of a "
+            "reading, dimensionless (a number > 0; .inf turns the check off)");
+}
+
+// Pins: a 1 MB scalar (or binary garbage) is quoted cut with "...", not echoed whole.
+TEST(ConfigErrors, HugeScalarIsQuotedCut) {
+  std::string huge(1'000'000, '7');
+  huge[0] = 'x';
+  const std::string msg = error_of(with("length: 0.91", "length: " + huge));
+  EXPECT_LT(msg.size(), 300u) << msg.substr(0, 400);
+  EXPECT_EQ(msg.rfind("test.yaml:2: beam.length: 'x7777777", 0), 0u) << msg;
+  EXPECT_NE(msg.find("...' is not a number"), std::string::npos) << msg;
+  // An unknown key as long: cut too, and no edit-distance work on it.
+  const std::string key = error_of(with("  twist: 0.0\n", "  twist: 0.0\n  " + std::string(1'000'000, 'k') + ": 1\n"));
+  EXPECT_LT(key.size(), 300u) << key.substr(0, 400);
+}
+
+/// kBase with `depth` nested flow lists as the value of an extra key (block depth 1 + depth).
+std::string nested_lists(int depth) {
+  return with("options: {output_points: [0.91]}\n",
+              "options: {output_points: [0.91]}\nextra: " + std::string(depth, '[') + std::string(depth, ']') + "\n");
+}
+
+// Pins: deep nesting used to reach yaml-cpp's recursion (a "bad file" or a crash); it is a
+// config error naming the file, the line and the limit, from a scan before yaml-cpp.
+TEST(ConfigLimits, YamlDepthJustUnderAndJustOver) {
+  const std::string over_message = fmt::format("YAML nesting deeper than {} levels", limits::max_yaml_depth);
+  // Just under: the depth is accepted, the file then fails on its unknown key.
+  const std::string under = error_of(nested_lists(limits::max_yaml_depth - 1));
+  EXPECT_NE(under.find("unknown key 'extra'"), std::string::npos) << under;
+  const std::string over = error_of(nested_lists(limits::max_yaml_depth));
+  EXPECT_EQ(over, fmt::format("test.yaml:18: {}{}", over_message,
+                              fmt::format(" (lists and maps within each other); expected at most {} levels "
+                                          "(docs/file-formats.md \"Limits\")",
+                                          limits::max_yaml_depth)));
+  EXPECT_NE(error_of(std::string(100000, '[')).find("test.yaml:1: " + over_message), std::string::npos);
+  EXPECT_NE(error_of(std::string(100000, '{')).find("test.yaml:1: " + over_message), std::string::npos);
+  // Block sequences nested on one line ("- - - x") and by indentation count too.
+  std::string dashes;
+  for (int i = 0; i < 100000; ++i) dashes += "- ";
+  EXPECT_NE(error_of(dashes + "x\n").find("test.yaml:1: " + over_message), std::string::npos);
+  std::string indented;
+  for (int i = 0; i < 100; ++i) indented += std::string(static_cast<std::size_t>(i), ' ') + "k" + std::to_string(i) + ":\n";
+  EXPECT_NE(error_of(indented).find(over_message), std::string::npos);
+}
+
+// Pins: a second YAML document was silently ignored.
+TEST(ConfigErrors, SecondYamlDocument) {
+  EXPECT_EQ(error_of(kBase + "---\nbeam: {length: 2}\n"),
+            "test.yaml:19: a second YAML document (after '---'); expected one document per file");
+  EXPECT_NO_THROW(parse_config("---\n" + kBase, "test.yaml"));        // one document with its marker
+  EXPECT_NO_THROW(parse_config(kBase + "---\n", "test.yaml"));        // an empty trailing one
+}
+
+// Pins: a mode count of 10^6 ended in std::bad_alloc (an internal error); the limit is an
+// input error at the count.
+TEST(ConfigLimits, ModeCountJustUnderAndJustOver) {
+  const int max = limits::max_modes_per_direction;
+  const std::string at_limit = with("torsion: {source: analytic, count: 5}",
+                                    fmt::format("torsion: {{source: analytic, count: {}}}", max));
+  EXPECT_EQ(parse_config(at_limit, "test.yaml").torsion.count, max);
+  for (const int count : {max + 1, 1000000}) {
+    EXPECT_EQ(error_of(with("torsion: {source: analytic, count: 5}",
+                            fmt::format("torsion: {{source: analytic, count: {}}}", count))),
+              fmt::format("test.yaml:16: modes.torsion.count: {} modes is more than the limit of {}; expected at "
+                          "most {} modes per direction (docs/file-formats.md \"Limits\")",
+                          count, max, max));
+  }
+}
+
+/// kBase with `n` stations evenly in (0, 0.91] and `sensors` as the sensor list.
+std::string with_stations(std::size_t n, const std::string& sensors = "") {
+  std::vector<double> xi;
+  for (std::size_t i = 1; i <= n; ++i) xi.push_back(0.91 * static_cast<double>(i) / static_cast<double>(n));
+  std::string yaml = with("[0.045, 0.090, 0.135, 0.270, 0.540]", fmt::format("[{}]", fmt::join(xi, ", ")));
+  if (!sensors.empty())
+    yaml = with("  - {id: sg1, kind: rosette, angle_deg: 90}\n  - {id: sg2, kind: rosette, angle_deg: 210}\n"
+                "  - {id: fo1, kind: fbg, angle_deg: 330}\n",
+                sensors, yaml);
+  return yaml;
+}
+
+// Pins: 10^5 stations ended in std::bad_alloc; the count is checked before any entry is read.
+TEST(ConfigLimits, StationCountJustUnderAndJustOver) {
+  const std::size_t max = limits::max_stations;
+  EXPECT_EQ(parse_config(with_stations(max), "test.yaml").layout.stations.size(), max);
+  EXPECT_EQ(error_of(with_stations(max + 1)),
+            fmt::format("test.yaml:8: stations: {} stations is more than the limit of {}; expected at most {} "
+                        "stations (docs/file-formats.md \"Limits\")",
+                        max + 1, max, max));
+}
+
+// Pins: a long station list fails at its first bad entry (it was read whole first).
+TEST(ConfigErrors, StationListFailsAtTheFirstBadEntry) {
+  EXPECT_EQ(error_of(with("[0.045, 0.090, 0.135, 0.270, 0.540]", "[0.045, 0.02, x, 0.270, 0.540]")),
+            "test.yaml:8: stations[1]: 0.02 is not greater than the previous value 0.045; expected a list of span "
+            "positions in m, increasing, in (0, 0.91]");
+}
+
+// Pins: the channels of a layout (stations x channels per station) are limited.
+TEST(ConfigLimits, ChannelCountJustUnderAndJustOver) {
+  const std::size_t max = limits::max_channels;
+  std::string five_rosettes;  // 10 channels per station
+  for (int i = 0; i < 5; ++i) five_rosettes += fmt::format("  - {{id: r{}, kind: rosette, angle_deg: {}}}\n", i, 72 * i);
+  const std::size_t stations = max / 10;
+  EXPECT_EQ(parse_config(with_stations(stations, five_rosettes), "test.yaml").layout.channel_count(),
+            static_cast<int>(max));
+  const std::string over = error_of(with_stations(stations, five_rosettes + "  - {id: f, kind: fbg, angle_deg: 5}\n"));
+  EXPECT_EQ(over, fmt::format("test.yaml:9: sensors: {} stations x 11 channels per station = {} channels is more "
+                              "than the limit of {}; expected at most {} channels (docs/file-formats.md \"Limits\")",
+                              stations, stations * 11, max, max));
+}
+
+// Pins: `-c /dev/urandom` grew memory without bound; a file read whole is refused past
+// limits::max_whole_file_bytes (regular or not), and a file of exactly the limit is read.
+TEST_F(ConfigFiles, WholeFileSizeJustUnderAndJustOver) {
+  const std::size_t max = limits::max_whole_file_bytes;
+  std::string text = kBase;
+  const std::string comment = "# padding\n";
+  while (text.size() + comment.size() <= max - 2) text += comment;
+  text += std::string(max - 1 - text.size(), '#') + "\n";
+  ASSERT_EQ(text.size(), max);
+  const fs::path p = write("big.yaml", text);
+  EXPECT_EQ(load_config(p).layout.stations.size(), 5u);
+  text.back() = '#';
+  text += "\n";
+  const fs::path q = write("bigger.yaml", text);
+  const std::string msg = config_error([&] { load_config(q); });
+  EXPECT_EQ(msg, fmt::format("{}: the file is larger than {} bytes (the limit for a YAML configuration file read "
+                             "whole, docs/file-formats.md \"Limits\"); expected a smaller YAML configuration file",
+                             q.string(), max));
+  const std::string urandom = config_error([&] { load_config("/dev/urandom"); });
+  EXPECT_EQ(urandom.rfind("/dev/urandom: the file is larger than", 0), 0u) << urandom.substr(0, 300);
+}
+
+// Pins: a modes file with more modes of one direction than the limit is refused at the mode.
+TEST_F(ConfigFiles, ModesFileModeCountJustUnderAndJustOver) {
+  const int max = limits::max_modes_per_direction;
+  const auto file_with = [&](int n) {
+    std::string out = "beamsense_modes: 1\nlength: 0.91\nxi: [0, 0.3, 0.6, 0.91]\nmodes:\n";
+    for (int m = 0; m < n; ++m) out += "  - {direction: flapwise, value: [0, 1, 2, 3]}\n";
+    return out;
+  };
+  EXPECT_EQ(read_modes_file(write("under.yaml", file_with(max)), 0.91).modes.size(), static_cast<std::size_t>(max));
+  const fs::path over = write("over.yaml", file_with(max + 1));
+  EXPECT_EQ(config_error([&] { read_modes_file(over, 0.91); }),
+            fmt::format("{}:{}: modes[{}].direction: more than {} flapwise modes; expected at most {} modes per "
+                        "direction (docs/file-formats.md \"Limits\")",
+                        over.string(), 5 + max, max, max, max));
 }
 
 }  // namespace
