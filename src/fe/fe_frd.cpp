@@ -372,6 +372,12 @@ class FrdParser {
     if (declared >= 0 && records != declared)
       fail(header, fmt::format("the results block of dataset {} declares {} nodes but has {}", name, declared, records),
            "as many value records as the 100C header declares");
+    // A mode shape is never zero: a mode whose displacements are all zero (a blanked or
+    // cut-and-padded file) would be classified as nothing and silently dropped.
+    if (target == Target::displacement && step->analysis == FeAnalysis::frequency && records > 0 &&
+        !(values.array().isFinite() && values.array() != 0.0).any())
+      fail(header, fmt::format("mode {}: every displacement of dataset DISP is zero", step->mode),
+           "a mode shape with non-zero displacements (is the file cut or blanked?)");
     ++i_;
     switch (target) {
       case Target::displacement: step->displacement = std::move(values); break;
@@ -408,7 +414,7 @@ class FrdParser {
 FeModel parse_frd(std::string_view text, const std::string& source) { return FrdParser(text, source).parse(); }
 
 FeModel read_frd(const std::filesystem::path& path) {
-  const std::string text = read_file(path, "FE results file");
+  const std::string text = read_file(path, "FE results file", limits::max_fe_file_bytes);
   return parse_frd(text, path.string());
 }
 

@@ -127,7 +127,7 @@ void collect_bulk(const std::filesystem::path& path, const std::string& text, Gr
         fe_detail::fail(source, i + 1, "INCLUDE without a quoted file name", "INCLUDE 'file'");
       if (depth > 8) fe_detail::fail(source, i + 1, "INCLUDE nested too deep", "at most 8 levels of INCLUDE");
       const std::filesystem::path inc = path.parent_path() / std::string(t.substr(q1 + 1, q2 - q1 - 1));
-      collect_bulk(inc, read_file(inc, "Nastran INCLUDE file"), out, depth + 1);
+      collect_bulk(inc, read_file(inc, "Nastran INCLUDE file", limits::max_fe_file_bytes), out, depth + 1);
       out.set_source(source);
       continue;
     }
@@ -193,6 +193,11 @@ FeModel assemble(const std::string& source, FeFormat format, std::vector<ModeDat
         seen[static_cast<std::size_t>(k)] = 1;
         for (int c = 0; c < 6; ++c) s.displacement(k, c) = v[static_cast<std::size_t>(c)];
       }
+      // A mode shape is never zero: an all-zero eigenvector (a blanked or padded file) would
+      // be classified as nothing and silently dropped from the modes.
+      if (!d.is_static && !d.rows.empty() && !(s.displacement.array().isFinite() && s.displacement.array() != 0.0).any())
+        fe_detail::fail(source, d.line, fmt::format("the eigenvector of mode {} is zero at every grid", d.mode),
+                        "a mode shape with non-zero displacements (is the file cut or blanked?)");
     }
     m.steps.push_back(std::move(s));
   }
@@ -425,7 +430,7 @@ FeModel parse_f06(std::string_view text, const std::string& source, const std::v
 FeModel read_f06(const std::filesystem::path& path, const std::filesystem::path& geometry) {
   std::optional<std::vector<FeNode>> grids;
   if (!geometry.empty()) grids = read_nastran_grids(geometry);
-  const std::string text = read_file(path, "FE results file");
+  const std::string text = read_file(path, "FE results file", limits::max_fe_file_bytes);
   return parse_f06(text, path.string(), grids ? &*grids : nullptr);
 }
 
@@ -459,11 +464,16 @@ FeModel parse_pch(std::string_view text, const std::string& source, const std::v
     }
   };
 
+  // The first line of a table header (the $ records before a table's data) not yet followed
+  // by a data record; 0 when none: a file cut inside a header would lose its table silently.
+  std::size_t open_header = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::size_t lineno = i + 1;
     const std::string_view rec = lines[i].substr(0, std::min<std::size_t>(lines[i].size(), 72));
     if (trim(rec).empty()) continue;
+    if (rec.front() != '$') open_header = 0;
     if (rec.front() == '$') {
+      if (open_header == 0) open_header = lineno;
       flush_check(lineno);
       const std::string_view t = trim(rec.substr(1));
       if (fe_detail::starts_with(t, "TITLE")) {
@@ -559,6 +569,11 @@ FeModel parse_pch(std::string_view text, const std::string& source, const std::v
     pending_line = lineno;
   }
   flush_check(lines.size());
+  if (open_header != 0 && kind != Kind::skipped)
+    fe_detail::fail(source, open_header,
+                    "the file ends inside the table header that starts here, before any data record (a cut punch "
+                    "file?)",
+                    "each $EIGENVECTOR / $DISPLACEMENTS header followed by its grid records");
   std::vector<ModeData> all;
   for (auto& [n, d] : modes) all.push_back(std::move(d));
   for (ModeData& d : statics) all.push_back(std::move(d));
@@ -571,7 +586,7 @@ FeModel parse_pch(std::string_view text, const std::string& source, const std::v
 FeModel read_pch(const std::filesystem::path& path, const std::filesystem::path& geometry) {
   std::optional<std::vector<FeNode>> grids;
   if (!geometry.empty()) grids = read_nastran_grids(geometry);
-  const std::string text = read_file(path, "FE results file");
+  const std::string text = read_file(path, "FE results file", limits::max_fe_file_bytes);
   return parse_pch(text, path.string(), grids ? &*grids : nullptr);
 }
 
@@ -588,7 +603,7 @@ std::vector<FeNode> parse_nastran_grids(std::string_view text, const std::string
 std::vector<FeNode> read_nastran_grids(const std::filesystem::path& path) {
   const std::string source = path.string();
   GridCollector out(source);
-  collect_bulk(path, read_file(path, "FE results file"), out, 0);
+  collect_bulk(path, read_file(path, "FE results file", limits::max_fe_file_bytes), out, 0);
   if (out.grids.empty())
     throw InputError(fmt::format("{}: no GRID entries; expected a Nastran bulk data file with the model's grids",
                                  source),

@@ -69,9 +69,10 @@ inline std::vector<std::string_view> words(std::string_view s) {
 
 /// Shows a piece of text in a message (quoted, shortened).
 inline std::string quoted(std::string_view s) {
-  std::string t(trim(s));
-  if (t.size() > 40) t = t.substr(0, 37) + "...";
-  return "'" + t + "'";
+  std::string out(1, '\'');  // appended, not "'" + ...: GCC 12 warns (-Wrestrict) on the temporary
+  out += quoted_excerpt(trim(s), 40);
+  out += '\'';
+  return out;
 }
 
 }  // namespace beamsense::fe_detail

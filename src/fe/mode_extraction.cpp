@@ -189,6 +189,19 @@ class Extractor {
     if (o_.h < 0.0 || o_.slice < 0.0 || !std::isfinite(o_.h) || !std::isfinite(o_.slice))
       throw InputError(fmt::format("mode extraction: h = {} m, slice = {} m; expected numbers >= 0 (0 = automatic)",
                                    o_.h, o_.slice));
+    // Steps far larger than the beam put the sections of a derivative (xi - h, xi, xi + h) or a
+    // slice's nodes over most of the span: the derivatives come out 100 % off without a sign.
+    const double step_limit = o_.length / 4.0;
+    if (o_.h > step_limit)
+      throw InputError(fmt::format("mode extraction: h (--h) = {} m is more than a quarter of the beam length {} m: "
+                                   "the sections at xi - h, xi, xi + h would span over half the beam and the "
+                                   "derivatives would be meaningless; expected h <= L/4 = {} m (0 = automatic, L/50)",
+                                   o_.h, o_.length, step_limit));
+    if (o_.slice > step_limit)
+      throw InputError(fmt::format("mode extraction: slice (--slice) = {} m is more than a quarter of the beam length "
+                                   "{} m: a section would take the nodes of a large part of the span; expected "
+                                   "slice <= L/4 = {} m (0 = automatic)",
+                                   o_.slice, o_.length, step_limit));
     if (!(o_.degenerate_tolerance >= 0.0))
       throw InputError("mode extraction: degenerate tolerance must be >= 0");
   }

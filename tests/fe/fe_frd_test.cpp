@@ -259,6 +259,26 @@ TEST(FeFrdErrors, TruncatedResultsBlock) {
   EXPECT_NE(msg.find("(100C at line 21, dataset DISP) ends without its -3 record"), std::string::npos) << msg;
 }
 
+// Pins: a mode whose displacements are all zero (a blanked file) was read, then dropped by the
+// classification: fewer modes with exit 0. It is an error at the results block.
+TEST(FeFrdErrors, ModeWithZeroDisplacements) {
+  const std::string zeros =
+      " -1         3 0.00000E+00 0.00000E+00 0.00000E+00\n -1         4 0.00000E+00 0.00000E+00 0.00000E+00\n";
+  const std::string text =
+      edited(" -1         3-3.42509E-02 6.92072E-01-2.98356E-01\n -1         4-3.42509E-02-6.92072E-01-1.00000E+00\n",
+             zeros);
+  const std::string msg = error_message([&] { parse_frd(text, "z.frd"); });
+  EXPECT_NE(msg.find("z.frd:21: mode 1: every displacement of dataset DISP is zero; expected a mode shape with "
+                     "non-zero displacements"),
+            std::string::npos)
+      << msg;
+  // A static step with zero displacements (no load) stays readable.
+  const std::string statics =
+      edited(" -1         3 1.00000E-03 2.00000E-03-3.00000E-03\n -1         4 1.00000E-03 2.00000E-03-3.12345E-03\n",
+             zeros);
+  EXPECT_NO_THROW(parse_frd(statics, "s.frd"));
+}
+
 TEST(FeFrdErrors, NodeCountMismatch) {
   const std::string msg = error_message(
       [&] { parse_frd(edited("    2C                             4", "    2C                             5"), "n.frd"); });

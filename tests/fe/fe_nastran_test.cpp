@@ -5,11 +5,13 @@
 // pyNastran project's test models (models/beam_modes/), BSD-3-Clause licence, copyright (c)
 // 2011-2026 Steven Doyle: a real Simcenter Nastran 2019.2 normal-modes run of a bar/beam model
 // (12 grids, 10 modes).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "beamsense/fe/fe.hpp"
@@ -276,6 +278,44 @@ TEST(FeNastranErrors, PunchGridWithoutContinuation) {
   text.erase(cont, text.find('\n', cont) + 1 - cont);
   const std::string msg = error_message([&] { parse_pch(text, "cont.pch"); });
   EXPECT_NE(msg.find("cont.pch:9: grid 1 (line 8) has no -CONT- record with R1 R2 R3"), std::string::npos) << msg;
+}
+
+// Pins: a punch file cut inside a table header (no record after it) lost that mode with exit 0;
+// it is an error at the header's first line.
+TEST(FeNastranErrors, PunchCutInsideATableHeader) {
+  const std::string full = punch();
+  const std::size_t third = full.find("$TITLE", full.find("$ELEMENT FORCES"));
+  ASSERT_NE(third, std::string::npos);
+  const auto line_of = [&](std::size_t pos) { return 1 + std::count(full.begin(), full.begin() + pos, '\n'); };
+  const std::size_t cut_at = full.find("$SUBCASE", third);  // after $REAL OUTPUT of the mode-2 header
+  for (const std::size_t end : {cut_at, full.find('\n', full.find("MODE =     2")) + 1}) {
+    const std::string msg = error_message([&] { parse_pch(full.substr(0, end), "cut.pch"); });
+    EXPECT_NE(msg.find(fmt::format("cut.pch:{}: the file ends inside the table header that starts here, before any "
+                                   "data record",
+                                   line_of(third))),
+              std::string::npos)
+        << msg;
+  }
+  EXPECT_EQ(parse_pch(full, "full.pch").modes().size(), 2u);  // the whole file: both modes
+}
+
+// Pins: an all-zero eigenvector was read and then dropped by the classification (fewer modes,
+// exit 0); it is an error at the mode's first grid record.
+TEST(FeNastranErrors, PunchZeroEigenvector) {
+  std::string text = punch();
+  const std::size_t begin = text.find("$EIGENVECTOR"), end = text.find("$ELEMENT FORCES");
+  std::string block = text.substr(begin, end - begin);
+  for (const char* v : {"5.000000E-01", "-1.250000E+00", "1.000000E+00", "-1.500000E+00"})
+    for (std::size_t at; (at = block.find(v)) != std::string::npos;) {
+      const std::string zero = v[0] == '-' ? " 0.000000E+00" : "0.000000E+00";
+      block.replace(at, std::string(v).size(), zero);
+    }
+  text.replace(begin, end - begin, block);
+  const std::string msg = error_message([&] { parse_pch(text, "z.pch"); });
+  EXPECT_NE(msg.find("z.pch:8: the eigenvector of mode 1 is zero at every grid; expected a mode shape with non-zero "
+                     "displacements"),
+            std::string::npos)
+      << msg;
 }
 
 TEST(FeNastranErrors, PunchBadNumber) {

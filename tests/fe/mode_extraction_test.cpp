@@ -458,5 +458,28 @@ TEST(ModesExtractCli, WritesAModesFileTheConfigLoads) {
   EXPECT_EQ(testing::read_file(out), before);
 }
 
+
+// Pins: `modes extract --h` / `--slice` far larger than the beam gave derivatives 100 % off
+// without a word; a step over a quarter of the beam length is refused, one of exactly L/4 is
+// accepted.
+TEST(ModeExtractionErrors, StepsLargerThanAQuarterOfTheBeam) {
+  const testing::SynthModel sm = seven_modes(testing::beam_nodes(testing::uniform(kL, 101), 0.08, 0.02));
+  const FeModel fe = read_frd(testing::write_temp("steps.frd", testing::frd_text(sm)));
+  EXPECT_EQ(extract_modes(fe, options(kL / 4)).h, kL / 4);
+  for (const double h : {std::nextafter(kL / 4, 1.0), 5.0 * kL}) {
+    const std::string msg = error_message([&] { extract_modes(fe, options(h)); });
+    EXPECT_NE(msg.find(fmt::format("mode extraction: h (--h) = {} m is more than a quarter of the beam length {} m", h, kL)),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find(fmt::format("expected h <= L/4 = {} m", kL / 4)), std::string::npos) << msg;
+  }
+  ModeExtractionOptions o = options();
+  o.slice = 2.0 * kL;
+  const std::string msg = error_message([&] { extract_modes(fe, o); });
+  EXPECT_NE(msg.find("mode extraction: slice (--slice) = 2 m is more than a quarter of the beam length 1 m"),
+            std::string::npos)
+      << msg;
+}
+
 }  // namespace
 }  // namespace beamsense
