@@ -19,7 +19,7 @@ struct PrincetonOptions {
 
 void setup_princeton(CLI::App& sub, PrincetonOptions& o) {
   add_common(sub, o.common);
-  sub.add_option("--forces", o.forces, "tip force magnitudes P [N] (default 4.448,8.896,13.345)")->delimiter(',');
+  add_list_option(sub, "--forces", o.forces, "tip force magnitudes P [N] (default 4.448,8.896,13.345)");
   sub.add_option("--angle-step", o.angle_step, "load angle step [deg] from 0 to 90 (default 15)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--increments", o.increments, "initial increments of each NLGEOM step (default 10)")

@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "beamsense/io/config.hpp"
+#include "beamsense/io/text.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/fe/fe.hpp"
 #include "beamsense/fe/mode_extraction.hpp"
@@ -44,11 +45,10 @@ void setup(CLI::App& sub, ExtractOptions& o) {
   sub.add_option("--h", o.h, "offset [m] of the sections j-1 and j+1 from j (default: L/50)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--count", o.count, "use the first N FE modes (default: all)")->check(CLI::PositiveNumber);
-  sub.add_option("--classify", o.classify,
+  add_list_option(sub, "--classify", o.classify,
                  "override the automatic classification: MODE=DIRECTION,... with DIRECTION one of chordwise, "
                  "flapwise, torsion, axial, skip (e.g. 4=torsion,7=skip); added to (and winning over) the "
-                 "config's modes.classification table")
-      ->delimiter(',');
+                 "config's modes.classification table");
   sub.add_option("--degenerate-tolerance", o.degenerate,
                  "relative frequency gap below which two bending modes are a degenerate pair")
       ->capture_default_str()
@@ -74,11 +74,11 @@ std::map<int, ModeDirection> parse_classification(const std::vector<std::string>
     if (!ok)
       throw InputError(fmt::format("--classify '{}': expected MODE=DIRECTION with MODE an FE mode number "
                                    "(e.g. 4=torsion)",
-                                   item));
+                                   quoted_excerpt(item)));
     try {
       out[mode] = parse_mode_direction(item.substr(eq + 1));
     } catch (const InputError& e) {
-      throw InputError(fmt::format("--classify '{}': {}", item, e.what()));
+      throw InputError(fmt::format("--classify '{}': {}", quoted_excerpt(item), e.what()));
     }
   }
   return out;

@@ -33,11 +33,10 @@ void setup(CLI::App& sub, MultibladeCliOptions& o) {
                  "CSV 'time,azimuth': blade 1's azimuth [rad] per frame (psi = 0 aft, in the direction of rotation; "
                  "wrapped or not), the same times as the shape CSVs")
       ->required();
-  sub.add_option("--shapes", o.shapes,
+  add_list_option(sub, "--shapes", o.shapes,
                  "the blades' shape CSVs (time,xi,v,w,phi), blade 1 first, comma-separated; blade k sits at "
                  "psi_1 + 2 pi (k - 1) / N")
-      ->required()
-      ->delimiter(',');
+      ->required();
   sub.add_option("--out,-o", o.out,
                  "multiblade CSV to write: time,xi,v_0,v_1c,v_1s,...,v_d,w_0,...,phi_d (docs/rotor.md); written "
                  "atomically")

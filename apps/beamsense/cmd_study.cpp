@@ -246,9 +246,8 @@ void add_study(CLI::App& app, Runner& runner) {
       *study, runner, "stations", "Each station dropped in turn, and a chosen subset (sec. 5.5.2)",
       [](CLI::App& sub, StudyOptions& o) {
         strain_model_option(sub, o);
-        sub.add_option("--stations", o.stations, "a subset of stations to keep, 1-based, e.g. 1,2,4,5")
-            ->delimiter(',')
-            ->check(CLI::PositiveNumber);
+        add_list_option(sub, "--stations", o.stations, "a subset of stations to keep, 1-based, e.g. 1,2,4,5",
+                        {CLI::PositiveNumber});
         sub.add_option("--modes", o.modes,
                        "modes per direction (default: the config's, capped at the stations kept)")
             ->check(CLI::PositiveNumber);
@@ -276,9 +275,8 @@ void add_study(CLI::App& app, Runner& runner) {
       [](CLI::App& sub, StudyOptions& o) {
         strain_model_option(sub, o);
         noise_options(sub, o);
-        sub.add_option("--levels", o.levels, "noise amplitudes a, comma-separated (default 0.01,0.02,0.05)")
-            ->delimiter(',')
-            ->check(CLI::NonNegativeNumber);
+        add_list_option(sub, "--levels", o.levels, "noise amplitudes a, comma-separated (default 0.01,0.02,0.05)",
+                        {CLI::NonNegativeNumber});
       },
       "large load case 2 (Fy=150000,Fz=150000,Mt=-10000)", run_noise);
   add_study(

@@ -16,7 +16,7 @@ constexpr std::string_view load_form =
     "--load Fy=-10000,Fz=-10000,Mt=1000";
 
 [[noreturn]] void bad_token(std::string_view token, std::string_view problem) {
-  throw InputError(fmt::format("--load: bad token '{}': {}; {}", token, problem, load_form));
+  throw InputError(fmt::format("--load: bad token '{}': {}; {}", quoted_excerpt(token), problem, load_form));
 }
 
 }  // namespace
@@ -32,16 +32,12 @@ TipLoad parse_load(std::string_view text) {
     const std::string_view key = trim(token.substr(0, eq));
     const std::string_view number = trim(token.substr(eq + 1));
     int index = key == "Fy" ? 0 : key == "Fz" ? 1 : key == "Mt" ? 2 : -1;
-    if (index < 0) bad_token(token, fmt::format("unknown key '{}'", key));
+    if (index < 0) bad_token(token, fmt::format("unknown key '{}'", quoted_excerpt(key)));
     if (seen[index]) bad_token(token, fmt::format("key '{}' is given twice", key));
     seen[index] = true;
     double value = 0.0;
-    const char* first = number.data();
-    const char* last = first + number.size();
-    if (first != last && *first == '+') ++first;
-    const auto [ptr, ec] = std::from_chars(first, last, value);
-    if (ec != std::errc() || ptr != last || first == last || !std::isfinite(value))
-      bad_token(token, fmt::format("'{}' is not a finite number", number));
+    if (parse_decimal(number, value) != std::errc() || !std::isfinite(value))
+      bad_token(token, fmt::format("'{}' is not a finite number", quoted_excerpt(number)));
     (index == 0 ? load.Fy : index == 1 ? load.Fz : load.Mt) = value;
     if (comma == std::string_view::npos) return load;
     text.remove_prefix(comma + 1);
@@ -55,10 +51,9 @@ void add_config_option(CLI::App& sub, std::string& config, bool required) {
 }
 
 void add_at_option(CLI::App& sub, std::vector<double>& at) {
-  sub.add_option("--at", at,
-                 "extra span positions xi [m] where the shape is reported, comma-separated "
-                 "(e.g. 0.91,0.7); added after the stations and the config's output points")
-      ->delimiter(',');
+  add_list_option(sub, "--at", at,
+                  "extra span positions xi [m] where the shape is reported, comma-separated "
+                  "(e.g. 0.91,0.7); added after the stations and the config's output points");
 }
 
 void warn(std::string_view text) { fmt::print(stderr, "beamsense: warning: {}\n", text); }

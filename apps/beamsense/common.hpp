@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "beamsense/io/text.hpp"
 #include "beamsense/simulate/simulate.hpp"
 
 namespace beamsense::cli {
@@ -53,6 +54,48 @@ void add_command(CLI::App& app, Runner& runner, std::string name, std::string de
   CLI::App* sub = app.add_subcommand(std::move(name), std::move(description));
   setup(*sub, *options);
   sub->callback([options, run, &runner] { runner = [options, run] { return run(*options); }; });
+}
+
+/// A comma-separated list option (`--at 0.5,0.7`, also given as several words or several
+/// times). Unlike CLI11's `->delimiter(',')`, which drops empty elements silently (and reads
+/// `--at ''` as 0), an empty or blank element (`--at ''`, `--at 0.5,,0.7`, `--at 0.5,`) is a
+/// command-line error naming the option (CLI11's ValidationError, exit 105), as is a value that
+/// does not convert to T or fails one of `checks` (each run on every element). `exact` > 0: the
+/// list must have exactly that many elements. The list replaces the default in `out`.
+template <class T>
+CLI::Option* add_list_option(CLI::App& sub, const std::string& name, std::vector<T>& out,
+                             const std::string& description, std::vector<CLI::Validator> checks = {},
+                             std::size_t exact = 0) {
+  const std::string flag = name.substr(0, name.find(','));
+  return sub.add_option_function<std::vector<std::string>>(
+      name,
+      [&out, flag, checks, exact](const std::vector<std::string>& words) {
+        std::vector<T> values;
+        for (const std::string& word : words) {
+          std::size_t begin = 0;
+          for (;;) {
+            const std::size_t comma = word.find(',', begin);
+            std::string item = word.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+            if (trim(item).empty())
+              throw CLI::ValidationError(flag, "an empty element in '" + quoted_excerpt(word) +
+                                                   "'; expected a comma-separated list without empty entries");
+            for (const CLI::Validator& check : checks)
+              if (std::string problem = check(item); !problem.empty())
+                throw CLI::ValidationError(flag, "'" + quoted_excerpt(item) + "': " + problem);
+            T value{};
+            if (!CLI::detail::lexical_cast(item, value))
+              throw CLI::ConversionError(flag + ": '" + quoted_excerpt(item) + "' is not a valid value");
+            values.push_back(std::move(value));
+            if (comma == std::string::npos) break;
+            begin = comma + 1;
+          }
+        }
+        if (exact > 0 && values.size() != exact)
+          throw CLI::ValidationError(flag, std::to_string(values.size()) + " values; expected exactly " +
+                                               std::to_string(exact) + ", comma-separated");
+        out = std::move(values);
+      },
+      description);
 }
 
 /// `--config C`: the YAML configuration (required).

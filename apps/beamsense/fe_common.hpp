@@ -49,12 +49,11 @@ inline void add_common(CLI::App& sub, FeCommon& o) {
   add_enum_option(sub, "--mesh", o.density_preset,
                   kMeshDensityNames,
                   "mesh density preset of the 20-node hexahedron mesh (default medium; docs/fe-truth.md)");
-  sub.add_option("--elements", o.elements,
-                 "explicit element counts 'axial,a,b' overriding --mesh: along the span; rectangle: across the "
-                 "width, through the thickness; circle: per quarter circumference, radial layers of the ring; "
-                 "naca: along each surface, (unused)")
-      ->delimiter(',')
-      ->expected(3);
+  add_list_option(sub, "--elements", o.elements,
+                  "explicit element counts 'axial,a,b' overriding --mesh: along the span; rectangle: across the "
+                  "width, through the thickness; circle: per quarter circumference, radial layers of the ring; "
+                  "naca: along each surface, (unused)",
+                  {}, 3);
   sub.add_option("--density", o.density, "material density [kg/m^3] (default 2810, aluminium 7075)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--work", o.work,

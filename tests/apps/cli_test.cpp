@@ -311,6 +311,62 @@ TEST_F(Cli, NanReadingFlagsOnlyItsFrame) {
   }
 }
 
+// Pins: a finite reading of 1e308 overflowed the solve into NaN shapes with "0 flagged" and the
+// writer printed "-nan"; it is flagged (ModelOptions::max_abs_strain, options.max_strain) and
+// counted like a NaN reading, and its frame is written "nan".
+TEST_F(Cli, ImplausibleReadingIsFlaggedAndCountedAndWrittenNan) {
+  simulate(kLoadCase1 + " --frames 3 --strains S.csv");
+  Table table = read_table(path("S.csv"));
+  ASSERT_EQ(table.size(), 4u);
+  table[2][column(table, "s1_sg1_axial")] = "1e308";  // file row 3: the frame at time 1
+  write_table(path("S.csv"), table);
+
+  const Result r = reconstruct("--strains S.csv --out O.csv", 3);
+  EXPECT_NE(r.err.find("S.csv:3: frame at time 1 flagged: channel s1_sg1_axial is 1e+308"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("reconstructed 3 frames, 1 flagged"), std::string::npos) << r.err;
+  const std::string out = read_text(path("O.csv"));
+  EXPECT_EQ(out.find("-nan"), std::string::npos);
+  const auto shape = beamsense::read_shape_csv(path("O.csv"));
+  ASSERT_EQ(shape.rows.size(), 18u);
+  for (std::size_t i = 0; i < 18; ++i)
+    EXPECT_EQ(std::isnan(shape.rows[i].w), shape.rows[i].time == 1.0) << i;
+  EXPECT_NE(out.find("\n1,0.045,nan,nan,nan\n"), std::string::npos) << out.substr(0, 600);
+
+  // The config's options.max_strain drives the same check: a limit below every reading flags all.
+  std::string yaml = read_text(kExample);
+  yaml.replace(yaml.find("options:\n"), 9, "options:\n  max_strain: 1e-12\n");
+  write_text(path("strict.yaml"), yaml);
+  simulate(kLoadCase1 + " --frames 2 --strains S2.csv");
+  const Result strict = run_expect("reconstruct --config strict.yaml --strains S2.csv --out O2.csv", 3);
+  EXPECT_NE(strict.err.find("reconstructed 2 frames, 2 flagged"), std::string::npos) << strict.err;
+}
+
+// Pins: `--at ''` (or an empty element) added a point at xi = 0; it is a command-line error
+// naming the option, and nothing is written.
+TEST_F(Cli, EmptyElementOfAListOptionIsAnErrorNamingIt) {
+  simulate(kLoadCase1 + " --strains S.csv");
+  for (const std::string at : {"''", "' '", "0.5,,0.7", "0.5,"}) {
+    const Result r = reconstruct("--strains S.csv --out O.csv --at " + at, 105);  // CLI11's ValidationError
+    EXPECT_NE(r.err.find("--at: an empty element"), std::string::npos) << at << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(path("O.csv"))) << at;
+  }
+  reconstruct("--strains S.csv --out O.csv --at 0.5,0.7", 0);  // the valid list still works
+  EXPECT_EQ(beamsense::read_shape_csv(path("O.csv")).rows.size(), 8u);
+}
+
+// Pins: `--strains /dev/zero` and `-c /dev/urandom` grew memory until killed; both are input
+// errors (exit 2) at the line-length and file-size limits.
+TEST_F(Cli, EndlessInputsAreBoundedInputErrors) {
+  Result r = reconstruct("--strains /dev/zero --out O.csv", 2);
+  EXPECT_NE(r.err.find("beamsense: error: /dev/zero:1: the line is longer than 1048576 bytes"), std::string::npos)
+      << r.err.substr(0, 500);
+  r = run_expect("reconstruct -c /dev/urandom --strains S.csv --out O.csv", 2);
+  EXPECT_NE(r.err.find("beamsense: error: /dev/urandom: the file is larger than"), std::string::npos)
+      << r.err.substr(0, 500);
+  EXPECT_LT(r.err.size(), 400u);
+}
+
 TEST_F(Cli, BadLoadTokenIsNamed) {
   Result r = run_expect(fmt::format("simulate --config '{}' --load Fy=-10000,Fx=5 --strains S.csv", kExample), 2);
   EXPECT_NE(r.err.find("beamsense: error: --load: bad token 'Fx=5'"), std::string::npos) << r.err;
