@@ -63,7 +63,7 @@ void setup(CLI::App& sub, ServeOptions& o) {
       ->check(CLI::PositiveNumber);
   sub.add_option("--max-strain", o.service.max_abs_strain,
                  "a finite reading beyond +-this (dimensionless) marks the record malformed: counted and dropped "
-                 "(default 1)")
+                 "(default: each blade config's options.max_strain, itself 1 by default; this overrides it)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--log-max-mb", o.service.log_max_mb,
                  "rotate the log to FILE.1, FILE.2, ... when it would exceed this many MiB (default 0: never)")

@@ -40,7 +40,11 @@ void init_config(py::module_& m) {
                      "[m] extra span positions where the shape is reported after the stations")
       .def_readwrite("integration_steps", &ModelOptions::integration_steps, "exact kinematics: steps along the span")
       .def_readwrite("rank_tolerance", &ModelOptions::rank_tolerance,
-                     "singular values below this x the largest are treated as zero");
+                     "singular values below this x the largest are treated as zero")
+      .def_readwrite("max_abs_strain", &ModelOptions::max_abs_strain,
+                     "a finite reading with |value| above this is implausible: the frame is flagged "
+                     "(SolveStatus.implausible_input, shape NaN); config key options.max_strain, default 1, "
+                     "float('inf') turns the check off");
 
   py::class_<ModeSource>(m, "ModeSource", "Where one direction's modes come from.")
       .def_property_readonly("kind",

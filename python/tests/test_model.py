@@ -128,3 +128,22 @@ def test_build_from_parts_equals_config_model(model):
     assert parts.config is None
     with pytest.raises(beamsense.InputError, match="built from parts"):
         beamsense.simulate(parts, load=LOAD)
+
+
+def test_implausible_reading_is_flagged_and_max_strain_comes_from_the_config():
+    # Pins: a finite 1e308 overflowed the solve into NaN "ok" shapes; the config's
+    # options.max_strain (ModelOptions.max_abs_strain, default 1) flags the frame.
+    from test_config import EXAMPLE_DICT
+
+    model = beamsense.Model.from_dict(EXAMPLE_DICT)
+    assert model.config.options.max_abs_strain == 1.0
+    frame = np.full(model.n_channels, 1e-5)
+    frame[3] = 1e308
+    shape = model.reconstruct(frame)
+    assert not shape["ok"] and shape["bad_channel"] == 3
+    assert shape["status"] == "a reading is beyond the plausible strain (max_abs_strain): frame not reconstructed"
+    assert np.isnan(shape["v"]).all()
+    strict = dict(EXAMPLE_DICT, options=dict(EXAMPLE_DICT["options"], max_strain=1e-6))
+    strict_model = beamsense.Model.from_dict(strict)
+    assert strict_model.config.options.max_abs_strain == 1e-6
+    assert not strict_model.reconstruct(np.full(model.n_channels, 1e-5))["ok"]

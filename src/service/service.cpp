@@ -52,7 +52,10 @@ BladeSpec parse_blade_spec(const std::string& text) {
 
 Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : index_(index), spec_(spec) {
   if (spec_.name.empty()) spec_.name = std::filesystem::path(spec_.config).stem().string();
-  const Config config = load_config(spec_.config);
+  Config config = load_config(spec_.config);
+  // One plausibility limit per blade: --max-strain, else the config's options.max_strain. The
+  // stream source drops a record beyond it and the solve would flag the same frame.
+  if (options.max_abs_strain) config.options.max_abs_strain = *options.max_abs_strain;
   model_ = std::make_unique<Model>(build_model(config));
   ws_ = std::make_unique<Workspace>(*model_);
   stats_ = std::make_unique<stream::StreamStats>();
@@ -73,7 +76,7 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   so.keep_running = options.keep_running;
   so.connect_timeout = options.connect_timeout;
   so.idle_timeout = options.idle_timeout;
-  so.max_abs_value = options.max_abs_strain;
+  so.max_abs_value = model_->options.max_abs_strain;
   so.checked_values = model_->n_channels;  // the strains only: truth values are m and rad
   if (spec_.truth && in.kind == stream::Endpoint::Kind::replay)
     throw InputError(fmt::format("blade '{}': truth=yes needs a stream input (replay: carries strains only)",

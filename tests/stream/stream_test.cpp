@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -273,6 +274,28 @@ TEST(BladeUdp, ASenderRestartingWithoutItsEndDatagramIsResynchronised) {
 
 // The plausibility limit (--max-strain) is for strains: a truth of 2 m (a large blade's tip)
 // after them is not a malformed record; a strain of 2 still is.
+// Pins: serve's --max-strain (ServiceOptions::max_abs_strain) and the config's
+// options.max_strain (ModelOptions::max_abs_strain) were two settings; one now drives both the
+// record check of the stream and the solve: the option when given, else the config's.
+TEST(BladeUdp, OneStrainLimitForTheStreamAndTheSolve) {
+  TempDir dir;
+  std::string yaml = read_text(kExample);
+  yaml.replace(yaml.find("options:\n"), 9, "options:\n  max_strain: 0.25\n");
+  const fs::path config = dir.path / "limit.yaml";
+  std::ofstream(config) << yaml;
+  const auto limit_of = [&](std::optional<double> option) {
+    BladeSpec spec{"b", config.string(), fmt::format("udp://127.0.0.1:{}", free_udp_port())};
+    ServiceOptions options;
+    options.max_abs_strain = option;
+    Blade blade(0, spec, options);
+    const double limit = blade.model().options.max_abs_strain;
+    blade.close();
+    return limit;
+  };
+  EXPECT_EQ(limit_of(std::nullopt), 0.25);  // the config's
+  EXPECT_EQ(limit_of(2.0), 2.0);            // --max-strain overrides it
+}
+
 TEST(BladeUdp, TruthValuesAreNotHeldToTheStrainLimit) {
   const int port = free_udp_port();
   BladeSpec spec{"b", kExample, fmt::format("udp://127.0.0.1:{}", port)};

@@ -6,6 +6,7 @@
 /// shape everywhere without allocating or throwing; Service runs one thread per blade.
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,10 @@ struct ServiceOptions {
   bool keep_running = false;      ///< reconnect / keep listening when an input ends
   double connect_timeout = 60.0;  ///< [s]
   double idle_timeout = 30.0;     ///< [s]
-  double max_abs_strain = 1.0;    ///< a finite |strain| beyond this marks a record malformed
+  /// A finite |strain| beyond this marks a record malformed (counted and dropped). One setting
+  /// with the model's ModelOptions::max_abs_strain: when given, it overrides each blade's
+  /// config (`options.max_strain`); when not, each blade uses its config's value (default 1).
+  std::optional<double> max_abs_strain;
   double log_max_mb = 0.0;        ///< rotate logs beyond this size (0: never)
   int log_keep = 5;               ///< rotated logs kept
   double log_flush = 0.05;        ///< [s] longest a logged row waits in memory
