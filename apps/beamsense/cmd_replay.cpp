@@ -56,7 +56,7 @@ void setup(CLI::App& sub, ReplayOptions& o) {
 
 int run(const ReplayOptions& o) {
   const Endpoint e = stream::parse_endpoint(o.as);
-  if (e.kind == Endpoint::Kind::replay) throw InputError(fmt::format("--as '{}': replay: is an input", o.as));
+  if (e.kind == Endpoint::Kind::replay) throw InputError(fmt::format("--as '{}': replay: is an input", quoted_excerpt(o.as)));
   std::vector<std::string> names;
   if (!o.config.empty()) {
     const Config config = load_config(o.config);

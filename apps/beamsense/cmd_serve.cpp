@@ -88,7 +88,8 @@ std::pair<std::string, int> parse_http(const std::string& text) {
     }
   }
   if (port < 0 || port > 65535)
-    throw InputError(fmt::format("--http '{}': expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0: ephemeral)", text));
+    throw InputError(fmt::format("--http '{}': expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0: ephemeral)",
+                                 quoted_excerpt(text)));
   return {text.substr(0, colon), port};
 }
 

@@ -194,7 +194,7 @@ int run_linearity(const StudyOptions& o) {
   const double hi = lo_ok ? std::strtod(hi_text.c_str(), &hi_end) : 0.0;
   if (!lo_ok || hi_text.empty() || *hi_end != '\0' || !(hi >= lo))
     throw InputError(fmt::format("--decades '{}': expected LO:HI load magnitudes, 0 < LO <= HI, e.g. 1e2:1e7",
-                                 o.decades));
+                                 quoted_excerpt(o.decades)));
   fmt::print("beamsense study linearity (thesis sec. 5.4): {}\nload = magnitude x ({}), reference: {}\n\n",
              config.source, load_text(dir), o.theory == BeamTheory::timoshenko ? "Timoshenko" : "Euler-Bernoulli");
   const LinearityStudy study =
