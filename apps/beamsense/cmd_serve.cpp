@@ -63,7 +63,7 @@ void setup(CLI::App& sub, ServeOptions& o) {
       ->check(CLI::PositiveNumber);
   sub.add_option("--max-strain", o.service.max_abs_strain,
                  "a finite reading beyond +-this (dimensionless) marks the record malformed: counted and dropped "
-                 "(default 1)")
+                 "(default: each blade config's options.max_strain, itself 1 by default; this overrides it)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--log-max-mb", o.service.log_max_mb,
                  "rotate the log to FILE.1, FILE.2, ... when it would exceed this many MiB (default 0: never)")
@@ -88,7 +88,8 @@ std::pair<std::string, int> parse_http(const std::string& text) {
     }
   }
   if (port < 0 || port > 65535)
-    throw InputError(fmt::format("--http '{}': expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0: ephemeral)", text));
+    throw InputError(fmt::format("--http '{}': expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0: ephemeral)",
+                                 quoted_excerpt(text)));
   return {text.substr(0, colon), port};
 }
 
