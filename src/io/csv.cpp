@@ -1,5 +1,6 @@
 #include "beamsense/io/csv.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -115,13 +116,20 @@ std::string shown(std::string_view text) {
 /// Buffered reader of physical lines; the returned view is valid until the next call.
 class LineReader {
  public:
-  explicit LineReader(const std::filesystem::path& path) : source_(path.string()), buffer_(1 << 20) {
+  explicit LineReader(const std::filesystem::path& path) : source_(path.string()) {
     file_ = std::fopen(path.c_str(), "rb");
     if (file_ == nullptr) {
       const int err = errno;
       throw CsvError(
           fmt::format("{}: cannot open ({}); expected a readable CSV file", source_, std::strerror(err)), source_);
     }
+    // 1 MiB, or less for a smaller regular file (its size + 1: one read, then the end), so a
+    // small file does not cost a 1 MiB allocation; the buffer still grows for long lines.
+    std::size_t size = 1 << 20;
+    struct stat st{};
+    if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0)
+      size = std::min(size, std::max<std::size_t>(static_cast<std::size_t>(st.st_size) + 1, 4096));
+    buffer_.resize(size);
   }
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;

@@ -185,6 +185,33 @@ TEST_F(CsvTest, ReadsAcrossBufferBoundariesAndLongLines) {
     for (int i : {0, 1, 45000, 89999}) EXPECT_EQ(csv.values(r, i), r * 100000 + i) << r << " " << i;
 }
 
+TEST_F(CsvTest, SmallFilesOfEverySizeAroundTheReadBufferAreReadWhole) {
+  // A regular file smaller than 1 MiB gets a buffer of its size + 1 (at least 4096 bytes):
+  // every size around that floor, with and without a final line end, reads every row; so does
+  // a file of one 6 kB row (larger than the floor).
+  for (const bool final_newline : {false, true})
+    for (std::size_t target = 4080; target <= 4110; ++target) {
+      std::string text = "time,a,b\n";
+      int rows = 0;
+      while (text.size() + 40 < target) text += std::to_string(rows++) + ",1,2\n";
+      std::string last = std::to_string(rows++) + ",3.";
+      const std::size_t rest = text.size() + last.size() + 2 + (final_newline ? 1 : 0);  // ",4" and "\n"
+      ASSERT_LE(rest, target);
+      last += std::string(target - rest, '0') + ",4";
+      text += last + (final_newline ? "\n" : "");
+      ASSERT_EQ(text.size(), target);
+      const StrainCsv csv = read_strain_csv(file("small.csv", text), {"a", "b"});
+      ASSERT_EQ(csv.values.rows(), rows) << target;
+      EXPECT_EQ(csv.values(rows - 1, 0), 3.0) << target;
+      EXPECT_EQ(csv.values(rows - 1, 1), 4.0) << target;
+    }
+  std::string wide = "time,a,b\n0,1." + std::string(6000, '0') + ",2\n1,5,6";
+  const StrainCsv csv = read_strain_csv(file("wide-row.csv", wide), {"a", "b"});
+  ASSERT_EQ(csv.values.rows(), 2);
+  EXPECT_EQ(csv.values(0, 0), 1.0);
+  EXPECT_EQ(csv.values(1, 1), 6.0);
+}
+
 // ---- one test per bad strain file -------------------------------------------------------
 
 TEST_F(CsvTest, MissingChannelIsAnErrorNamingIt) {
