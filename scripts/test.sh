@@ -5,7 +5,8 @@
 #   2. the installed package: `cmake --install build-test` into a temporary prefix, then
 #      examples/consumer/ is built against it with find_package(beamsense) and run;
 #   3. the main job of scripts/setup.sh (simulate, reconstruct, compare), then a short run of
-#      each benchmark program (they keep building and running);
+#      each benchmark program (they keep building and running), then the 60 s soak of serve
+#      (scripts/soak.sh --seconds 60);
 #   4. build-asan/: Debug with -fsanitize=address,undefined, then ctest -L unit;
 #   5. build-fuzz/: clang, BEAMSENSE_FUZZ=ON, then ctest -L fuzz (each libFuzzer harness of
 #      fuzz/ for a few seconds on its seeds; docs/fuzzing.md).
@@ -74,6 +75,9 @@ if step "configure build-test (Release, BEAMSENSE_RUNTIME_NO_MALLOC=ON)" \
   step "solve_bench (short run)" build-test/bin/solve_bench \
     --benchmark_min_time=0.01 --latency_frames=20000
   step "csv_bench (short run)" build-test/bin/csv_bench --frames=2000 --dir="$logs"
+  # serve with 4 blades at 10 kHz for 60 s while inputs reconnect, garbage arrives and the logs
+  # rotate, then kill -9 (docs/realtime.md, "Soak"; the long run is scripts/soak.sh --seconds 3600)
+  step "soak (60 s)" scripts/soak.sh --seconds 60 --bin build-test/bin
 else
   trees+=("build-test: not built, its ctest, the consumer and the benchmarks did not run")
 fi
