@@ -337,19 +337,36 @@ def memory_kb(pid):
     return found.get('VmRSS', -1), found.get('RssAnon', -1), found.get('RssFile', -1)
 
 
+def smaps_rss(pid):
+    """Rss [kB] of each mapping of /proc/PID/smaps: {'start-end size name': rss}."""
+    out, key = {}, None
+    with open('/proc/%d/smaps' % pid) as f:
+        for line in f:
+            head = line.split()
+            if re.match(r'^[0-9a-f]+-[0-9a-f]+$', head[0]):
+                lo, hi = (int(x, 16) for x in head[0].split('-'))
+                key = '%s %d kB %s' % (head[0], (hi - lo) // 1024, head[5] if len(head) > 5 else '(anonymous)')
+            elif head[0] == 'Rss:':
+                out[key] = int(head[1])
+    return out
+
+
 class Sampler(threading.Thread):
     """VmRSS and the open descriptors of serve, once a second, on its own thread (the log
     checker of the main thread can take longer than a second)."""
 
-    def __init__(self, pid, started):
+    def __init__(self, pid, started, warmup):
         super().__init__(daemon=True)
         self.pid, self.started, self.samples, self.done = pid, started, [], threading.Event()
+        self.warmup, self.smaps_warm = warmup, None
 
     def run(self):
         n = 0
         while not self.done.is_set():
             try:
                 self.samples.append((time.monotonic() - self.started,) + memory_kb(self.pid) + (fd_count(self.pid),))
+                if self.smaps_warm is None and self.samples[-1][0] >= self.warmup:
+                    self.smaps_warm = smaps_rss(self.pid)  # where the memory is, for a growth's report
             except OSError:
                 return
             n += 1
@@ -464,7 +481,7 @@ def main():
     say('phase A: %g s, %d blades at %g frames/s' % (a.seconds, len(blades), a.rate))
     senders = start_senders('A', [0] * len(blades))
     started = time.monotonic()
-    sampler = Sampler(serve.pid, started)
+    sampler = Sampler(serve.pid, started, a.warmup)
     sampler.start()
     samples = sampler.samples   # (t, VmRSS, RssAnon, RssFile [kB], fds)
     last_print = -1e9
@@ -499,6 +516,7 @@ def main():
     stats_a = get_stats(http_port)
     time.sleep(0.5)                   # the live view has closed that /stats connection
     fds_idle1 = fd_count(serve.pid)   # every sender gone again
+    smaps_end = smaps_rss(serve.pid)
     fd_names1 = fd_list(serve.pid)
     if fds_idle1 != fds_idle0:
         sockets = subprocess.run(['ss', '-axtnp'], capture_output=True, text=True).stdout
@@ -603,6 +621,12 @@ def main():
           'min %d, median %d, max %d over %d samples (limit %d: one connection per stream input)'
           % (fds_idle0, fds_idle1, fds[0], median, fds[-1], len(fds), fds_idle0 + streams))
     print('serve at the end of phase A: %s' % json.dumps({k: stats_a[k] for k in stats_a if k != 'blades'}))
+    grew = sorted(((smaps_end[k] - (sampler.smaps_warm or {}).get(k, 0), k) for k in smaps_end), reverse=True)
+    grew = [g for g in grew[:6] if g[0] > 0]
+    if grew:
+        print('  the mappings (/proc/PID/smaps) whose Rss grew most from the warm-up to the end of phase A:')
+        for g in grew:
+            print('    %+6d kB  %s' % g)
     if growth >= 1024:
         failures.append('VmRSS grew by %d kB after the warm-up' % growth)
     if fds_idle1 != fds_idle0:
