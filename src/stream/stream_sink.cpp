@@ -116,8 +116,14 @@ class LogSink final : public Sink {
     if (o.with_truth) header_ += ",v_truth,w_truth,phi_truth";
     header_ += '\n';
     capacity_ = std::max<std::size_t>(8u << 20, 4 * o.flush_bytes);
-    front_.reserve(capacity_);
-    back_.reserve(capacity_);
+    // Reserved and touched once: a page first used when a disk stall lets front_ grow further
+    // than ever before would be a page fault on the frame loop, and resident memory that
+    // grows in steps during a run (the soak's VmRSS check, docs/realtime.md).
+    for (std::string* buffer : {&front_, &back_}) {
+      buffer->reserve(capacity_);
+      buffer->resize(capacity_);
+      buffer->clear();  // keeps the capacity
+    }
     time_text_.reserve(64);  // the shortest round-trip form of a double is at most 24 characters
     struct stat st{};
     if (::stat(path.c_str(), &st) == 0 && st.st_size > 0) rotate_files(path_, rotated_);  // keep what exists

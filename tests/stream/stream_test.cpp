@@ -4,6 +4,7 @@
 // allocation-free per-frame path (counting operator new).
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -526,6 +527,27 @@ TEST(Log, RowsReachTheFileWithinTheFlushIntervalWithoutClosing) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   EXPECT_EQ(read_text(dir.path / "l.csv"), expected);
   log->close();
+}
+
+TEST(Log, BufferingRowsTouchesNoNewPageOnTheFrameThread) {
+  // Both log buffers are touched when the log opens: rows buffered while the writer is slow
+  // (here: no hand-over before 4 MiB) cause no page fault on the blade's thread, so resident
+  // memory does not grow in steps during a run. Before, each new 4 KiB of buffer faulted once.
+  TempDir dir;
+  StreamStats stats;
+  LogOptions o;
+  o.flush_interval = 1000.0;
+  o.flush_bytes = 4u << 20;
+  auto log = make_log((dir.path / "l.csv").string(), o, stats);
+  const std::vector<double> xi{0.125, 0.25}, val{1.0, 2.0};
+  for (int f = 0; f < 1000; ++f) log->write(frame_of(f, xi, val));  // the code paths, once
+  rusage before{}, after{};
+  ::getrusage(RUSAGE_THREAD, &before);
+  for (int f = 1000; f < 101000; ++f) log->write(frame_of(f, xi, val));  // about 3 MB of rows
+  ::getrusage(RUSAGE_THREAD, &after);
+  EXPECT_LT(after.ru_minflt - before.ru_minflt, 50) << "minor page faults while buffering about 3 MB";
+  log->close();
+  EXPECT_EQ(read_shape_csv(dir.path / "l.csv").rows.size(), 2u * 101000);
 }
 
 TEST(Log, RotatesBySizeKeepsEveryRowAndMovesAnExistingFileAside) {
