@@ -1,5 +1,6 @@
 #include "beamsense/io/csv.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -116,16 +117,23 @@ namespace {
 /// Buffered reader of physical lines; the returned view is valid until the next call.
 class LineReader {
  public:
-  // The buffer holds the longest line allowed and its "\r\n": it never grows, so a file
-  // without line ends (`--strains /dev/zero`) fails at the limit instead of filling memory.
-  explicit LineReader(const std::filesystem::path& path)
-      : source_(path.string()), buffer_(limits::max_csv_line_bytes + 2) {
+  // The buffer holds at most the longest line allowed and its "\r\n": it never grows beyond,
+  // so a file without line ends (`--strains /dev/zero`) fails at the limit instead of filling
+  // memory.
+  explicit LineReader(const std::filesystem::path& path) : source_(path.string()) {
     file_ = std::fopen(path.c_str(), "rb");
     if (file_ == nullptr) {
       const int err = errno;
       throw CsvError(
           fmt::format("{}: cannot open ({}); expected a readable CSV file", source_, std::strerror(err)), source_);
     }
+    // The limit, or less for a smaller regular file (its size + 1: one read, then the end), so
+    // a small file does not cost a 1 MiB allocation; fill() grows it to the limit if needed.
+    std::size_t size = kFullBuffer;
+    struct stat st{};
+    if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0)
+      size = std::min(size, std::max<std::size_t>(static_cast<std::size_t>(st.st_size) + 1, 4096));
+    buffer_.resize(size);
   }
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;
@@ -168,8 +176,12 @@ class LineReader {
     begin_ = 0;
     end_ = rest;
     if (end_ == buffer_.size()) {  // a full buffer without a line end
-      ++row_;
-      too_long();
+      if (buffer_.size() < kFullBuffer) {
+        buffer_.resize(kFullBuffer);  // a small file that grew after it was opened
+      } else {
+        ++row_;
+        too_long();
+      }
     }
     const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
     end_ += got;
@@ -190,6 +202,7 @@ class LineReader {
                    source_, static_cast<int>(row_));
   }
 
+  static constexpr std::size_t kFullBuffer = limits::max_csv_line_bytes + 2;
   std::string source_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
