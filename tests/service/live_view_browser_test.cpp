@@ -133,7 +133,8 @@ TEST_F(LiveViewBrowser, PageLoadsReceivesFramesAndDraws) {
   const auto blades = rotor_blades();
   LiveView view(LiveViewOptions{"127.0.0.1", 0}, blades);
   view.set_stats([] {
-    return std::string(R"({"frames":123456,"drops":7,"bad_frames":2,"latency_us":{"p50":3.1,"p99":17.5,"max":80}})");
+    return std::string(R"({"frames":123456,"drops":7,"bad_frames":2,"latency_us":{"p50":3.1,"p99":17.5,"max":80},)"
+                       R"("blades":[{"name":"b1","faults":{"excluded":["s3_sg1_axial"],"detected":1,"isolated":1,"restored":0}}]})");
   });
   Publisher publisher(view, blades);
   const std::string url = "http://127.0.0.1:" + std::to_string(view.port()) + "/";
@@ -180,6 +181,8 @@ TEST_F(LiveViewBrowser, PageLoadsReceivesFramesAndDraws) {
   EXPECT_NE(dom.find(R"re(<dd id="bad-frames">2</dd>)re"), std::string::npos);
   EXPECT_NE(dom.find(R"re(<dd id="latency-p99">17.5 µs</dd>)re"), std::string::npos);
   EXPECT_NE(dom.find(R"re(class="status connected")re"), std::string::npos);
+  // Issue 10: the fault monitor's left-out channel, marked.
+  EXPECT_NE(dom.find(R"re(<span class="failed-channel">s3_sg1_axial</span>)re"), std::string::npos);
 
   // 2. The screenshot (decoded by tests/png_colours.py): the plot colours are on screen.
   // Colours (web/live.js): station 1..4 of the palette, the tip, the shape line, truth, the header.
