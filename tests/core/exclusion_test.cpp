@@ -24,6 +24,14 @@ int channel_index(const Model& m, const std::string& name) {
   return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
 }
 
+/// `ch` without its entry `dropped`: the readings of the layout without that channel.
+Eigen::VectorXd without_channel(const Eigen::VectorXd& ch, int dropped) {
+  Eigen::VectorXd out(ch.size() - 1);
+  for (Eigen::Index i = 0, j = 0; i < ch.size(); ++i)
+    if (i != dropped) out[j++] = ch[i];
+  return out;
+}
+
 ModelOptions small_slope() {
   ModelOptions o;
   o.kinematics = Kinematics::small_slope;
@@ -53,9 +61,7 @@ TEST(Exclusion, LeavingOutAFibreEqualsAModelBuiltWithoutIt) {
   // Perturb every channel so that the answer depends on the pseudo-inverses, not only on
   // the exactness of the data; then the excluded reading must not matter at all.
   for (Eigen::Index i = 0; i < ch.size(); ++i) ch[i] += 1e-6 * std::sin(3.0 * i);
-  Eigen::VectorXd ch_without(without.n_channels);
-  for (int i = 0, j = 0; i < full.n_channels; ++i)
-    if (i != dropped) ch_without[j++] = ch[i];
+  const Eigen::VectorXd ch_without = without_channel(ch, dropped);
   ch[dropped] = std::nan("");  // never read
 
   Workspace ws(full), ws2(without);
@@ -81,9 +87,7 @@ TEST(Exclusion, RosetteShearLeftOutEqualsAFibreInItsPlace) {
   Eigen::VectorXd ch(full.n_channels);
   layout_strains(full.layout, [&](double x) { return f.state(x); }, ch);
   for (Eigen::Index i = 0; i < ch.size(); ++i) ch[i] += 2e-6 * std::cos(5.0 * i);
-  Eigen::VectorXd ch_without(without.n_channels);
-  for (int i = 0, j = 0; i < full.n_channels; ++i)
-    if (i != dropped) ch_without[j++] = ch[i];
+  const Eigen::VectorXd ch_without = without_channel(ch, dropped);
   Workspace ws(full), ws2(without);
   ASSERT_TRUE(solve(full, ws, ch, 0.0, &plan).ok());
   ASSERT_TRUE(solve(without, ws2, ch_without).ok());
