@@ -159,7 +159,11 @@ TEST(Solve, ConcurrentSolvesLeaveEigenAllocationAllowed) {
 TEST(Solve, FlagsNonFiniteReadingsAndWrongSizes) {
   const double L = 0.91;
   ModalField f = random_field(L, 3, 3, 3, 5, 0.02);
-  const Model model = build_model(f.beam, irregular_layout(L), f.modes);
+  // The thesis's behaviour: a failed reading blanks its frame (by default it is left out
+  // instead, tests/core/exclusion_test.cpp).
+  ModelOptions strict;
+  strict.exclude_failed_channels = false;
+  const Model model = build_model(f.beam, irregular_layout(L), f.modes, strict);
   Eigen::VectorXd ch(model.n_channels);
   layout_strains(model.layout, [&](double x) { return f.state(x); }, ch);
   Workspace ws(model);

@@ -490,7 +490,7 @@ TEST(ConfigErrors, ModeClassificationTable) {
 TEST(ConfigErrors, UnknownTopLevelKeySuggestsTheRightOne) {
   EXPECT_EQ(error_of(with("sensors:\n", "sensor:\n")),
             "test.yaml:9: sensor: unknown key 'sensor' (did you mean 'sensors'?); expected one of beam, section, "
-            "material, stations, sensors, modes, options, channels, rotor or blade_properties");
+            "material, stations, sensors, modes, options, channels, rotor, blade_properties or faults");
 }
 
 TEST(ConfigErrors, DuplicateKey) {
@@ -562,14 +562,14 @@ TEST(ConfigErrors, NotAMapAtTheTop) {
   EXPECT_EQ(
       error_of("- 1\n- 2\n"),
       "test.yaml:1: (top level): a list is not a map; expected a configuration map with the keys beam, section, "
-      "material, stations, sensors, modes, options, channels, rotor or blade_properties");
+      "material, stations, sensors, modes, options, channels, rotor, blade_properties or faults");
 }
 
 TEST(ConfigErrors, EmptyFile) {
   EXPECT_EQ(
       error_of("# nothing but a comment\n"),
       "test.yaml:1: (top level): the file is empty; expected a configuration map with the keys beam, section, "
-      "material, stations, sensors, modes, options, channels, rotor or blade_properties");
+      "material, stations, sensors, modes, options, channels, rotor, blade_properties or faults");
 }
 
 TEST_F(ConfigFiles, UnreadableConfigFile) {
