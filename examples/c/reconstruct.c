@@ -236,10 +236,14 @@ int main(int argc, char** argv) {
     }
     ++frames;
     rc = beamsense_solve(model, ws, frame, n_channels, time, v, w, phi, n_points, &summary);
-    if (rc == BEAMSENSE_NON_FINITE_INPUT || rc == BEAMSENSE_WRONG_SIZE) {
+    if (rc == BEAMSENSE_NON_FINITE_INPUT || rc == BEAMSENSE_IMPLAUSIBLE_INPUT || rc == BEAMSENSE_WRONG_SIZE) {
       ++flagged;
       fprintf(stderr, "reconstruct_c: warning: %s:%ld: frame at time %g flagged: %s; written as NaN\n",
               strains_path, row, time, beamsense_workspace_error(ws));
+    } else if (rc == BEAMSENSE_CHANNEL_LEFT_OUT) {
+      ++flagged;
+      fprintf(stderr, "reconstruct_c: warning: %s:%ld: frame at time %g flagged: %s\n", strains_path, row, time,
+              beamsense_workspace_error(ws));
     } else if (rc != BEAMSENSE_OK) {
       fprintf(stderr, "reconstruct_c: error: %s\n", beamsense_workspace_error(ws));
       goto done;

@@ -64,6 +64,9 @@ enum {
   BEAMSENSE_NON_FINITE_INPUT = 1, /* a reading is NaN or Inf: v, w, phi are NaN */
   BEAMSENSE_WRONG_SIZE = 2,       /* the frame does not have the model's channel count */
   BEAMSENSE_IMPLAUSIBLE_INPUT = 3, /* a finite reading beyond max_abs_strain: v, w, phi are NaN */
+  BEAMSENSE_CHANNEL_LEFT_OUT = 4,  /* a NaN, Inf or implausible reading was left out of the frame
+                                      (the model's precomputed plan without it, docs/faults.md):
+                                      v, w, phi are valid; bad_channel names it */
   /* errors (nothing was done): */
   BEAMSENSE_E_NULL_ARGUMENT = 10,    /* a required pointer (handle, array, out-parameter) is NULL */
   BEAMSENSE_E_BUFFER_TOO_SMALL = 11, /* an output array or string buffer is too small */
@@ -84,8 +87,8 @@ typedef struct beamsense_workspace beamsense_workspace;
 /* The health of one solve (the C++ SolveSummary). Two 32-bit ints, then three doubles:
  * the same layout with any struct packing (a LabVIEW cluster I32, I32, DBL, DBL, DBL). */
 typedef struct beamsense_summary {
-  int status;                /* BEAMSENSE_OK, BEAMSENSE_NON_FINITE_INPUT or BEAMSENSE_WRONG_SIZE */
-  int bad_channel;           /* first non-finite channel (0-based, canonical order), or -1 */
+  int status;                /* BEAMSENSE_OK, _CHANNEL_LEFT_OUT, _NON_FINITE_INPUT, _IMPLAUSIBLE_INPUT or _WRONG_SIZE */
+  int bad_channel;           /* first failed channel (0-based, canonical order), or -1 */
   double torsion_residual;   /* ||A_t q - gamma|| (engineering shear strain) */
   double axial_residual;     /* max over stations of the axial least-squares residual */
   double curvature_residual; /* ||N r - kappa|| over both bending directions [1/m] */

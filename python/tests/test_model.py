@@ -91,11 +91,16 @@ def test_reconstruct_close_to_the_analytical_truth(model):
 
 def test_non_finite_reading_is_flagged(model):
     frame = np.full(model.n_channels, 1e-5)
-    frame[7] = np.nan
+    frame[7] = np.nan  # one failed reading: left out of the frame (issue 10)
+    shape = model.reconstruct(frame)
+    assert shape["ok"] and shape["excluded"] == 1
+    assert shape["bad_channel"] == 7 and shape["bad_channel_name"] == model.channel_names[7]
+    assert np.isfinite(shape["v"]).all()
+    frame[0] = np.inf  # two at different stations: no precomputed plan
     shape = model.reconstruct(frame)
     assert not shape["ok"]
     assert shape["status"] == "a reading is NaN or Inf: frame not reconstructed"
-    assert shape["bad_channel"] == 7 and shape["bad_channel_name"] == model.channel_names[7]
+    assert shape["bad_channel"] == 0 and shape["bad_channel_name"] == model.channel_names[0]
     assert np.isnan(shape["v"]).all()
 
 
@@ -139,6 +144,7 @@ def test_implausible_reading_is_flagged_and_max_strain_comes_from_the_config():
     assert model.config.options.max_abs_strain == 1.0
     frame = np.full(model.n_channels, 1e-5)
     frame[3] = 1e308
+    frame[12] = -1e308  # two stations: the frame cannot leave both out (one would be, issue 10)
     shape = model.reconstruct(frame)
     assert not shape["ok"] and shape["bad_channel"] == 3
     assert shape["status"] == "a reading is beyond the plausible strain (max_abs_strain): frame not reconstructed"

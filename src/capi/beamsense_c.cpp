@@ -180,6 +180,7 @@ const char* beamsense_status_string(int status) {
     case BEAMSENSE_OK: return "ok";
     case BEAMSENSE_NON_FINITE_INPUT: return "a reading is NaN or Inf: the shape is NaN";
     case BEAMSENSE_IMPLAUSIBLE_INPUT: return "a reading is beyond the plausible strain (max_abs_strain): the shape is NaN";
+    case BEAMSENSE_CHANNEL_LEFT_OUT: return "a failed reading was left out of the frame: the shape is valid";
     case BEAMSENSE_WRONG_SIZE: return "the frame does not have the model's channel count: the shape is NaN";
     case BEAMSENSE_E_NULL_ARGUMENT: return "a required argument is NULL";
     case BEAMSENSE_E_BUFFER_TOO_SMALL: return "an output buffer is too small";
@@ -345,7 +346,7 @@ int beamsense_solve(const beamsense_model* model, beamsense_workspace* workspace
 
   int status = BEAMSENSE_OK;
   switch (s.status) {
-    case beamsense::SolveStatus::ok: status = BEAMSENSE_OK; break;
+    case beamsense::SolveStatus::ok: status = s.bad_channel >= 0 ? BEAMSENSE_CHANNEL_LEFT_OUT : BEAMSENSE_OK; break;
     case beamsense::SolveStatus::non_finite_input: status = BEAMSENSE_NON_FINITE_INPUT; break;
     case beamsense::SolveStatus::wrong_size: status = BEAMSENSE_WRONG_SIZE; break;
     case beamsense::SolveStatus::implausible_input: status = BEAMSENSE_IMPLAUSIBLE_INPUT; break;
@@ -364,6 +365,13 @@ int beamsense_solve(const beamsense_model* model, beamsense_workspace* workspace
           << (bad < model->channel_names.size() ? model->channel_names[bad].c_str() : "?")
           << (status == BEAMSENSE_NON_FINITE_INPUT ? "' is NaN or Inf" : "' is beyond max_abs_strain")
           << "; the shape is NaN";
+    });
+  } else if (status == BEAMSENSE_CHANNEL_LEFT_OUT) {
+    const auto bad = static_cast<std::size_t>(s.bad_channel);
+    workspace_fail(workspace, status, [&](MessageWriter& out) {
+      out << "beamsense_solve: channel " << bad << " '"
+          << (bad < model->channel_names.size() ? model->channel_names[bad].c_str() : "?")
+          << "' is NaN, Inf or beyond max_abs_strain; left out of this frame (the shape is valid)";
     });
   } else if (status == BEAMSENSE_WRONG_SIZE) {
     workspace_fail(workspace, status, [&](MessageWriter& out) {

@@ -339,16 +339,23 @@ static void test_workspace_and_solve(void) {
   CHECK_EQ(beamsense_solve(model, ws, frame, kChannels, 1.0, NULL, w2, NULL, kPoints, NULL), BEAMSENSE_OK);
   CHECK(memcmp(w, w2, sizeof w) == 0);
 
-  /* a non-finite reading: its code, the channel, NaN shape, the message naming it */
+  /* a non-finite reading: left out of the frame (issue 10), its code, the channel, a valid
+     shape, the message naming it */
   frame2[7] = NAN;
+  CHECK_EQ(beamsense_solve(model, ws, frame2, kChannels, 3.0, v, w, phi, kPoints, &s), BEAMSENSE_CHANNEL_LEFT_OUT);
+  CHECK_EQ(s.status, BEAMSENSE_CHANNEL_LEFT_OUT);
+  CHECK_EQ(s.bad_channel, 7);
+  for (i = 0; i < kPoints; ++i) CHECK(isfinite(v[i]) && isfinite(w[i]) && isfinite(phi[i]));
+  CHECK_CONTAINS(beamsense_workspace_error(ws), "beamsense_solve: channel 7 's2_sg2_axial' is NaN, Inf or beyond max_abs_strain; left out");
+  /* two at different stations: no precomputed plan, the frame is NaN */
+  frame2[0] = INFINITY;
   CHECK_EQ(beamsense_solve(model, ws, frame2, kChannels, 3.0, v, w, phi, kPoints, &s), BEAMSENSE_NON_FINITE_INPUT);
   CHECK_EQ(s.status, BEAMSENSE_NON_FINITE_INPUT);
-  CHECK_EQ(s.bad_channel, 7);
+  CHECK_EQ(s.bad_channel, 0);
   for (i = 0; i < kPoints; ++i) CHECK(isnan(v[i]) && isnan(w[i]) && isnan(phi[i]));
-  CHECK_CONTAINS(beamsense_workspace_error(ws), "beamsense_solve: channel 7 's2_sg2_axial' is NaN or Inf; the shape is NaN");
-  frame2[7] = INFINITY;
-  CHECK_EQ(beamsense_solve(model, ws, frame2, kChannels, 3.0, v, w, phi, kPoints, &s), BEAMSENSE_NON_FINITE_INPUT);
-  CHECK_EQ(s.bad_channel, 7);
+  CHECK_CONTAINS(beamsense_workspace_error(ws), "beamsense_solve: channel 0 's1_sg1_axial' is NaN or Inf; the shape is NaN");
+  frame2[0] = frame[0];
+  frame2[7] = frame[7];
 
   /* the wrong frame size */
   CHECK_EQ(beamsense_solve(model, ws, frame, kChannels - 1, 4.0, v, w, phi, kPoints, &s), BEAMSENSE_WRONG_SIZE);

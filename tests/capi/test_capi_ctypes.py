@@ -221,10 +221,13 @@ def test_errors_have_codes_and_messages(lib, beam):
     assert b"the frame has 24 values; the model has 25 channels" in lib.beamsense_workspace_error(beam.ws)
 
     values = [0.0] * beam.n_channels
-    values[3] = float("nan")
+    values[3] = float("nan")  # one failed reading: left out of the frame (issue 10)
+    assert beam.solve(values, 0.0) == C["BEAMSENSE_CHANNEL_LEFT_OUT"]
+    assert beam.summary.bad_channel == 3 and all(math.isfinite(x) for x in beam.w)
+    assert b"channel 3 's1_sg2_shear' is NaN, Inf or beyond max_abs_strain; left out" in lib.beamsense_workspace_error(beam.ws)
+    values[10] = float("inf")  # and another at another station: no plan, the frame is NaN
     assert beam.solve(values, 0.0) == C["BEAMSENSE_NON_FINITE_INPUT"]
-    assert beam.summary.bad_channel == 3
-    assert b"channel 3 's1_sg2_shear'" in lib.beamsense_workspace_error(beam.ws)
+    assert beam.summary.bad_channel == 3 and all(math.isnan(x) for x in beam.w)
 
     assert lib.beamsense_solve(None, beam.ws, beam.frame, beam.n_channels, 0.0, beam.v, beam.w, beam.phi,
                                beam.n_points, None) == C["BEAMSENSE_E_NULL_ARGUMENT"]
