@@ -60,15 +60,19 @@ TEST(CApiAlloc, SolveAllocatesNothingPerFrame) {
   ASSERT_EQ(beamsense_solve(h.model, h.ws, frame.data(), h.channels, 0.0, v.data(), w.data(), phi.data(), h.points, &s),
             BEAMSENSE_OK);
   const long before = beamsense::test::allocations();
-  int good = 0, flagged = 0, errors = 0;
+  int good = 0, flagged = 0, left_out = 0, errors = 0;
   for (int k = 0; k < 100; ++k) {
     frame[0] = 1e-4 * (1.0 + 1e-3 * k);
     good += beamsense_solve(h.model, h.ws, frame.data(), h.channels, k, v.data(), w.data(), phi.data(), h.points,
                             &s) == BEAMSENSE_OK;
-    frame[3] = std::numeric_limits<double>::quiet_NaN();
+    frame[3] = std::numeric_limits<double>::quiet_NaN();  // left out through its precomputed plan
+    left_out += beamsense_solve(h.model, h.ws, frame.data(), h.channels, k, v.data(), w.data(), phi.data(), h.points,
+                                &s) == BEAMSENSE_CHANNEL_LEFT_OUT;
+    frame[h.channels - 1] = std::numeric_limits<double>::infinity();  // another station: no plan
     flagged += beamsense_solve(h.model, h.ws, frame.data(), h.channels, k, v.data(), w.data(), phi.data(), h.points,
                                &s) == BEAMSENSE_NON_FINITE_INPUT;
     frame[3] = 1e-5;
+    frame[h.channels - 1] = 1e-5;
     flagged += beamsense_solve(h.model, h.ws, frame.data(), h.channels - 1, k, v.data(), w.data(), phi.data(),
                                h.points, &s) == BEAMSENSE_WRONG_SIZE;
     errors += beamsense_solve(h.model, h.ws, frame.data(), h.channels, k, v.data(), w.data(), phi.data(),
@@ -81,6 +85,7 @@ TEST(CApiAlloc, SolveAllocatesNothingPerFrame) {
   const long allocations = beamsense::test::allocations() - before;
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(good, 100);
+  EXPECT_EQ(left_out, 100);
   EXPECT_EQ(flagged, 200);
   EXPECT_EQ(errors, 300);
 }
