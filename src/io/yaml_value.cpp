@@ -15,7 +15,7 @@ namespace {
 /// brackets '[' '{' outside quotes and comments, plus block collections by indentation and
 /// by inline "- " entries. It may over-count odd but valid YAML (a '[' in a plain scalar),
 /// never under-count the nesting of a real collection.
-int too_deep_at(const std::string& text, int& depth_found) {
+int too_deep_at(const std::string& text, int& depth_found, bool& stray_comma) {
   constexpr int limit = limits::max_yaml_depth;
   int flow = 0, line = 1;
   std::vector<std::size_t> block;  // indentation columns of the open block collections
@@ -47,8 +47,14 @@ int too_deep_at(const std::string& text, int& depth_found) {
       // ---- the rest of the line: flow brackets, quotes, comments
       char quote = 0;
       char previous = ' ';
+      // A ',' outside [ ] and { } that starts a line's content or follows a closed flow
+      // collection: not YAML, and yaml-cpp 0.7 loops on it, allocating without end (a
+      // one-byte config "," took minutes; found by fuzz/fuzz_config.cpp).
+      bool comma_is_stray = flow == 0;
       while (p < n && text[p] != '\n') {
         const char c = text[p];
+        if (quote == 0 && c == ',' && flow == 0 && comma_is_stray) return stray_comma = true, line;
+        if (c != ' ' && c != '\t') comma_is_stray = false;
         if (quote != 0) {
           if (c == '\\' && quote == '"' && p + 1 < n && text[p + 1] != '\n') ++p;
           else if (c == quote) quote = 0;
@@ -63,7 +69,7 @@ int too_deep_at(const std::string& text, int& depth_found) {
           if (++flow + static_cast<int>(block.size()) > limit)
             return depth_found = flow + static_cast<int>(block.size()), line;
         } else if ((c == ']' || c == '}') && flow > 0) {
-          --flow;
+          if (--flow == 0) comma_is_stray = true;
         } else if ((c == '|' || c == '>') && flow == 0 && (previous == ' ' || previous == '\t')) {
           // A block scalar indicator ends the line's structure (modifiers such as |- |2 aside).
           std::size_t q = p + 1;
@@ -85,7 +91,14 @@ int too_deep_at(const std::string& text, int& depth_found) {
 
 YAML::Node parse_yaml(const std::string& text, const std::string& source) {
   int depth = 0;
-  if (const int line = too_deep_at(text, depth); line > 0)
+  bool stray_comma = false;
+  const int line = too_deep_at(text, depth, stray_comma);
+  if (line > 0 && stray_comma)
+    throw ConfigError(fmt::format("{}:{}: YAML syntax error: a ',' outside [ ] or {{ }} where a value or key should "
+                                  "start; expected well-formed YAML",
+                                  source, line),
+                      source, line);
+  if (line > 0)
     throw ConfigError(fmt::format("{}:{}: YAML nesting deeper than {} levels (lists and maps within each other); "
                                   "expected at most {} levels (docs/file-formats.md \"Limits\")",
                                   source, line, limits::max_yaml_depth, limits::max_yaml_depth),

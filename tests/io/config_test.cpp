@@ -1030,5 +1030,22 @@ TEST_F(ConfigFiles, ModesFileModeCountJustUnderAndJustOver) {
                         over.string(), 5 + max, max, max, max));
 }
 
+// Pins: a ',' where a value should start outside [ ] or { } made yaml-cpp 0.7 loop and
+// allocate for minutes (a one-byte config ","; fuzz/fuzz_config.cpp's timeout); it is a
+// syntax error at its line. Valid commas (in a flow list, in a plain or quoted scalar) stay.
+TEST(ConfigErrors, StrayCommaIsASyntaxErrorNotAHang) {
+  for (const char* text : {",", ",# 1", "# T P # m from th09 m\n,# 1rroot\n", "[1],", "{a: 1} ,", "a: [1],",
+                           "beam: {length: 1}\n  ,\n"}) {
+    const std::string m = error_of(text);
+    EXPECT_NE(m.find("a ',' outside [ ] or { }"), std::string::npos) << text << "\n" << m;
+  }
+  EXPECT_EQ(error_of("# x\n,\n").substr(0, 12), "test.yaml:2:");
+  // Commas that YAML allows are not refused by the scan.
+  for (const char* text : {"a: b,c\n", "a: [1, 2]\n", "a: \"x,y\"\n", "a: 1 # x, y\n", "a: [1,\n    2]\n"}) {
+    const std::string m = error_of(text);
+    EXPECT_EQ(m.find("a ',' outside"), std::string::npos) << text << "\n" << m;
+  }
+}
+
 }  // namespace
 }  // namespace beamsense
