@@ -47,17 +47,28 @@ int too_deep_at(const std::string& text, int& depth_found, bool& stray_comma) {
       // ---- the rest of the line: flow brackets, quotes, comments
       char quote = 0;
       char previous = ' ';
-      // A ',' outside [ ] and { } that starts a line's content or follows a closed flow
-      // collection: not YAML, and yaml-cpp 0.7 loops on it, allocating without end (a
-      // one-byte config "," took minutes; found by fuzz/fuzz_config.cpp).
-      bool comma_is_stray = flow == 0;
+      // A ',' outside [ ] and { } where a token starts (the line's content, after a space, a
+      // closed flow collection or a quoted scalar) or inside a tag, anchor or alias: not YAML
+      // (a plain scalar cannot start with ','), and yaml-cpp 0.7 loops on some of them,
+      // allocating without end (the configs "," and "!,c" ran for minutes; found by
+      // fuzz/fuzz_config.cpp and fuzz/fuzz_modes_file.cpp). Inside a plain scalar ("a: b,c")
+      // a ',' is text.
+      bool token_start = true, in_property = false;
       while (p < n && text[p] != '\n') {
         const char c = text[p];
-        if (quote == 0 && c == ',' && flow == 0 && comma_is_stray) return stray_comma = true, line;
-        if (c != ' ' && c != '\t') comma_is_stray = false;
+        if (quote == 0 && flow == 0) {
+          if (c == ',' && (token_start || in_property)) return stray_comma = true, line;
+          if (c == ' ' || c == '\t') {
+            token_start = true;
+            in_property = false;
+          } else if (token_start) {
+            token_start = false;
+            in_property = c == '!' || c == '&' || c == '*';
+          }
+        }
         if (quote != 0) {
           if (c == '\\' && quote == '"' && p + 1 < n && text[p + 1] != '\n') ++p;
-          else if (c == quote) quote = 0;
+          else if (c == quote) quote = 0, token_start = true;
         } else if (c == '#' && (previous == ' ' || previous == '\t')) {
           while (p < n && text[p] != '\n') ++p;
           break;
@@ -69,7 +80,7 @@ int too_deep_at(const std::string& text, int& depth_found, bool& stray_comma) {
           if (++flow + static_cast<int>(block.size()) > limit)
             return depth_found = flow + static_cast<int>(block.size()), line;
         } else if ((c == ']' || c == '}') && flow > 0) {
-          if (--flow == 0) comma_is_stray = true;
+          if (--flow == 0) token_start = true;
         } else if ((c == '|' || c == '>') && flow == 0 && (previous == ' ' || previous == '\t')) {
           // A block scalar indicator ends the line's structure (modifiers such as |- |2 aside).
           std::size_t q = p + 1;

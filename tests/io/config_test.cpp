@@ -1035,13 +1035,14 @@ TEST_F(ConfigFiles, ModesFileModeCountJustUnderAndJustOver) {
 // syntax error at its line. Valid commas (in a flow list, in a plain or quoted scalar) stay.
 TEST(ConfigErrors, StrayCommaIsASyntaxErrorNotAHang) {
   for (const char* text : {",", ",# 1", "# T P # m from th09 m\n,# 1rroot\n", "[1],", "{a: 1} ,", "a: [1],",
-                           "beam: {length: 1}\n  ,\n"}) {
+                           "beam: {length: 1}\n  ,\n", "!,c", "&a,", "a: \"x\",", "a: ,b"}) {
     const std::string m = error_of(text);
     EXPECT_NE(m.find("a ',' outside [ ] or { }"), std::string::npos) << text << "\n" << m;
   }
   EXPECT_EQ(error_of("# x\n,\n").substr(0, 12), "test.yaml:2:");
   // Commas that YAML allows are not refused by the scan.
-  for (const char* text : {"a: b,c\n", "a: [1, 2]\n", "a: \"x,y\"\n", "a: 1 # x, y\n", "a: [1,\n    2]\n"}) {
+  for (const char* text : {"a: b,c\n", "a: [1, 2]\n", "a: \"x,y\"\n", "a: 1 # x, y\n", "a: [1,\n    2]\n",
+                           "a: !!str x,y\n", "a: 'it''s, ok'\n"}) {
     const std::string m = error_of(text);
     EXPECT_EQ(m.find("a ',' outside"), std::string::npos) << text << "\n" << m;
   }

@@ -502,9 +502,9 @@ TEST(LiveView, FramesAreNeverTornUnderConcurrentPublishers) {
     for (long k = 1; !stop.load(); ++k) {
       std::fill(x.begin(), x.end(), sign * static_cast<double>(k));
       view.publish(0, static_cast<double>(k), x.data(), x.data(), x.data(), x.data(), x.data(), x.data());
-      const auto until = Clock::now() + 5us;
-      while (Clock::now() < until) {
-      }
+      // Sleep rather than spin: two spinning writers took both cores of the test machine from
+      // the server and the reader (1 frame in 1.5 s under ASan); the publishers still collide.
+      std::this_thread::sleep_for(5us);
     }
   };
   std::thread a(writer, 1.0), b(writer, -1.0);
@@ -512,7 +512,7 @@ TEST(LiveView, FramesAreNeverTornUnderConcurrentPublishers) {
   const auto start = Clock::now();
   while (Clock::now() - start < 1500ms) {
     auto f = stream.next_frame(500ms);
-    if (!f) break;
+    if (!f) continue;  // a late frame on a loaded machine is not a torn one
     const double k = (*f)["v"][0].get<double>();
     for (const char* key : {"v", "w", "phi"}) {
       for (const auto& x : (*f)[key]) ASSERT_EQ(x.get<double>(), k);
