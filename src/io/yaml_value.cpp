@@ -102,6 +102,17 @@ int too_deep_at(const std::string& text, int& depth_found, bool& stray_comma) {
 
 YAML::Node parse_yaml(const std::string& text, const std::string& source) {
   int depth = 0;
+  // YAML text has no control characters but tab, line feed and carriage return (its
+  // c-printable set); yaml-cpp 0.7 loops on some (" \0,\0", fuzz/fuzz_modes_file.cpp).
+  int control_line = 1;
+  for (const char c : text) {
+    if (c == '\n') ++control_line;
+    else if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') || c == '\x7f')
+      throw ConfigError(fmt::format("{}:{}: a control character (byte 0x{:02x}) in the text; expected a YAML text "
+                                    "file (printable characters, tabs and line ends)",
+                                    source, control_line, static_cast<unsigned char>(c)),
+                        source, control_line);
+  }
   bool stray_comma = false;
   const int line = too_deep_at(text, depth, stray_comma);
   if (line > 0 && stray_comma)

@@ -1040,6 +1040,11 @@ TEST(ConfigErrors, StrayCommaIsASyntaxErrorNotAHang) {
     EXPECT_NE(m.find("a ',' outside [ ] or { }"), std::string::npos) << text << "\n" << m;
   }
   EXPECT_EQ(error_of("# x\n,\n").substr(0, 12), "test.yaml:2:");
+  // A control character, which yaml-cpp also looped on (" \0,\0").
+  EXPECT_EQ(error_of(std::string(" \0,\0", 4)),
+            "test.yaml:1: a control character (byte 0x00) in the text; expected a YAML text file (printable "
+            "characters, tabs and line ends)");
+  EXPECT_NE(error_of("a: 1\nb: \x07\n").find("test.yaml:2: a control character (byte 0x07)"), std::string::npos);
   // Commas that YAML allows are not refused by the scan.
   for (const char* text : {"a: b,c\n", "a: [1, 2]\n", "a: \"x,y\"\n", "a: 1 # x, y\n", "a: [1,\n    2]\n",
                            "a: !!str x,y\n", "a: 'it''s, ok'\n"}) {
