@@ -519,8 +519,11 @@ def main():
     smaps_end = smaps_rss(serve.pid)
     fd_names1 = fd_list(serve.pid)
     if fds_idle1 != fds_idle0:
-        sockets = subprocess.run(['ss', '-axtnp'], capture_output=True, text=True).stdout
-        fd_names1.append('\n' + '\n'.join(l for l in sockets.splitlines() if 'pid=%d,' % serve.pid in l))
+        try:  # diagnostics only: iproute2's ss is not in a minimal Debian
+            sockets = subprocess.run(['ss', '-axtnp'], capture_output=True, text=True).stdout
+        except OSError as error:
+            sockets = 'ss: %s' % error
+        fd_names1.append('\n' + '\n'.join(l for l in sockets.splitlines() if 'pid=%d,' % serve.pid in l or l.startswith('ss:')))
     samples.append((time.monotonic() - started,) + memory_kb(serve.pid) + (fds_idle1,))
     with open(os.path.join(work, 'samples.csv'), 'w') as f:
         f.write('t_s,vmrss_kb,rss_anon_kb,rss_file_kb,fds\n')

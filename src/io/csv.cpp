@@ -508,25 +508,29 @@ void ShapeCsvWriter::write(const Shape& shape, const std::vector<double>& points
           excluded);
 }
 
+void append_fault_row(std::string& out, const FaultEvent& e, const std::vector<std::string>& names) {
+  append_number(out, e.time);
+  out += ',';
+  out += (e.channel >= 0 && static_cast<std::size_t>(e.channel) < names.size())
+             ? std::string_view(names[static_cast<std::size_t>(e.channel)]) : std::string_view("?");
+  out += ',';
+  out += enum_name(kFaultEventNames, e.kind);
+  out += ',';
+  append_number(out, e.statistic);
+  out += ',';
+  out += enum_name(kFaultCauseNames, e.cause);
+  out += '\n';
+}
+
 FaultLogWriter::FaultLogWriter(const std::filesystem::path& path, std::vector<std::string> channel_names)
     : file_(path), names_(std::move(channel_names)) {
-  file_.write("time,channel,event,statistic,cause\n");
+  file_.write(kFaultLogHeader);
   line_.reserve(128);
 }
 
 void FaultLogWriter::write(const FaultEvent& e) {
   line_.clear();
-  append_number(line_, e.time);
-  line_ += ',';
-  line_ += (e.channel >= 0 && static_cast<std::size_t>(e.channel) < names_.size())
-               ? std::string_view(names_[static_cast<std::size_t>(e.channel)]) : std::string_view("?");
-  line_ += ',';
-  line_ += enum_name(kFaultEventNames, e.kind);
-  line_ += ',';
-  append_number(line_, e.statistic);
-  line_ += ',';
-  line_ += enum_name(kFaultCauseNames, e.cause);
-  line_ += '\n';
+  append_fault_row(line_, e, names_);
   file_.write(line_);
 }
 

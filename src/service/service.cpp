@@ -8,7 +8,6 @@
 #include <sched.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cstring>
 #include <sys/stat.h>
 #include <mutex>
@@ -18,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "beamsense/io/config.hpp"
+#include "beamsense/io/csv.hpp"
 #include "beamsense/core/error.hpp"
 
 namespace beamsense {
@@ -82,7 +82,8 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
       fault_log_ = std::fopen(spec_.fault_log.c_str(), "w");
       if (!fault_log_)
         throw InputError(fmt::format("fault_log '{}': cannot create the file: {}", spec_.fault_log, std::strerror(errno)));
-      std::fputs("time,channel,event,statistic,cause\n", fault_log_);
+      std::fwrite(kFaultLogHeader.data(), 1, kFaultLogHeader.size(), fault_log_);
+      fault_line_.reserve(256);
       std::fflush(fault_log_);
     }
   }
@@ -174,12 +175,10 @@ void Blade::record_fault_events() noexcept {
   for (const FaultEvent& e : events) {
     fault_events_[static_cast<std::size_t>(e.kind)].fetch_add(1, std::memory_order_relaxed);
     if (fault_log_) {
-      // Rare (a fault, a restore): one line, flushed, so that a kill -9 keeps it.
-      char number[2][32];
-      *std::to_chars(number[0], number[0] + 31, e.time).ptr = '\0';
-      *std::to_chars(number[1], number[1] + 31, e.statistic).ptr = '\0';
-      std::fprintf(fault_log_, "%s,%s,%s,%s,%s\n", number[0], channel_names_[static_cast<std::size_t>(e.channel)].c_str(),
-                   enum_name(kFaultEventNames, e.kind).data(), number[1], enum_name(kFaultCauseNames, e.cause).data());
+      // Rare (a fault, a restore): one row, flushed below, so that a kill -9 keeps it.
+      fault_line_.clear();  // capacity reserved at open
+      append_fault_row(fault_line_, e, channel_names_);
+      std::fwrite(fault_line_.data(), 1, fault_line_.size(), fault_log_);
     }
   }
   if (fault_log_) std::fflush(fault_log_);

@@ -163,6 +163,12 @@ class ShapeCsvWriter {
   std::string line_;
 };
 
+/// The fault log's header line and one row (with its line end) for `event`, the channel by
+/// its name in `channel_names` ("?" if out of range); appended to `out`. Shared by the
+/// atomic writer below and serve's flushed-per-event log.
+inline constexpr std::string_view kFaultLogHeader = "time,channel,event,statistic,cause\n";
+void append_fault_row(std::string& out, const FaultEvent& event, const std::vector<std::string>& channel_names);
+
 /// Writes the fault log CSV (docs/faults.md): `time,channel,event,statistic,cause`, a row
 /// per FaultEvent, the channel by its canonical name.
 class FaultLogWriter {

@@ -118,6 +118,7 @@ class Blade {
   std::unique_ptr<FaultMonitor> monitor_;
   std::FILE* fault_log_ = nullptr;
   std::vector<std::string> channel_names_;
+  std::string fault_line_;  ///< one fault-log row (io/csv.hpp append_fault_row)
   std::unique_ptr<std::atomic<std::uint8_t>[]> excluded_flags_;
   std::atomic<std::uint64_t> fault_events_[3] = {};
 };
