@@ -33,7 +33,13 @@ if(BEAMSENSE_FUZZ)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
+# libyaml (Debian libyaml-dev) parses the YAML texts (src/io/yaml_value.cpp); linked by name,
+# so the exported targets need no find module.
+find_library(BEAMSENSE_LIBYAML yaml)
+find_path(BEAMSENSE_LIBYAML_INCLUDE yaml.h)
+if(NOT BEAMSENSE_LIBYAML OR NOT BEAMSENSE_LIBYAML_INCLUDE)
+  message(FATAL_ERROR "libyaml not found (libyaml.so and yaml.h): install Debian's libyaml-dev")
+endif()
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -49,7 +55,7 @@ set(BEAMSENSE_PRIVATE_DEPS_faults fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_section fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_rotor fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_frontend fmt::fmt)
-set(BEAMSENSE_PRIVATE_DEPS_io fmt::fmt yaml-cpp)
+set(BEAMSENSE_PRIVATE_DEPS_io fmt::fmt yaml)
 set(BEAMSENSE_PRIVATE_DEPS_simulate fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe_truth fmt::fmt)

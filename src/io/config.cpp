@@ -17,7 +17,6 @@
 #include <string_view>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include "beamsense/core/error.hpp"
 #include "beamsense/io/limits.hpp"
@@ -499,6 +498,16 @@ Config parse_config(const std::string& yaml, const std::string& source) { return
 
 ModeSets make_modes(const Config& config) {
   const double length = config.beam.length;
+  // The parser checks the counts it reads; a Config changed in code (a study's --modes) is
+  // checked here, before any mode is made.
+  for (const auto& [source, name] : {std::pair{&config.chordwise, "chordwise"}, std::pair{&config.flapwise, "flapwise"},
+                                     std::pair{&config.torsion, "torsion"}})
+    if (source->count > limits::max_modes_per_direction)
+      throw ConfigError(fmt::format("{}: modes.{}.count: {} modes is more than the limit of {}; expected at most {} "
+                                    "modes per direction (docs/file-formats.md \"Limits\")",
+                                    config.source, name, source->count, limits::max_modes_per_direction,
+                                    limits::max_modes_per_direction),
+                        config.source);
   std::map<fs::path, ModesFile> files;  // each file read once
   const auto make = [&](const ModeSource& s, ModeDirection direction) -> std::shared_ptr<const ModeSet> {
     if (s.kind == ModeSource::Kind::file) {

@@ -1,7 +1,8 @@
 #pragma once
-// Private to the io layer: a YAML node located in its file (file, key path, line), whose
-// accessors fail with a ConfigError "<file>:<line>: <key.path>: <what>; expected <what>",
-// and the words of those messages. Shared by the config and the modes-file readers.
+// Private to the io layer: the parsed YAML tree (YamlNode, built from libyaml's events by
+// parse_yaml), a YAML node located in its file (file, key path, line), whose accessors fail
+// with a ConfigError "<file>:<line>: <key.path>: <what>; expected <what>", and the words of
+// those messages. Shared by the config and the modes-file readers.
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -9,13 +10,13 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include "beamsense/core/enum_names.hpp"
 #include "beamsense/core/error.hpp"
@@ -71,23 +72,73 @@ inline std::string one_of(Names names) {
 
 // ---- located YAML values ----------------------------------------------------------
 
+/// One node of a parsed YAML document: a null, a scalar (its text, tags ignored), a list or a
+/// map (its keys and values in file order, a key given twice kept twice). A handle: copies
+/// share the tree. A default-constructed node is undefined (a key that is not there). An
+/// alias is the node of its anchor (shared, not copied).
+class YamlNode {
+ public:
+  YamlNode() = default;
+  bool defined() const { return tree_ != nullptr; }
+  bool is_null() const { return defined() && data().kind == Kind::null; }
+  bool is_scalar() const { return defined() && data().kind == Kind::scalar; }
+  bool is_sequence() const { return defined() && data().kind == Kind::sequence; }
+  bool is_map() const { return defined() && data().kind == Kind::map; }
+  /// The text of a scalar ("" for anything else).
+  const std::string& scalar() const {
+    static const std::string empty;
+    return is_scalar() ? data().text : empty;
+  }
+  /// 1-based line where the node starts (0 when undefined).
+  int line() const { return defined() ? data().line : 0; }
+  /// Entries of a list, or key/value pairs of a map (0 for anything else).
+  std::size_t size() const {
+    if (is_sequence()) return data().children.size();
+    if (is_map()) return data().children.size() / 2;
+    return 0;
+  }
+  YamlNode item(std::size_t i) const { return child(i); }            ///< entry i of a list
+  YamlNode key(std::size_t i) const { return child(2 * i); }         ///< key of map entry i
+  YamlNode value(std::size_t i) const { return child(2 * i + 1); }   ///< value of map entry i
+
+ private:
+  enum class Kind : unsigned char { null, scalar, sequence, map };
+  struct Data {
+    Kind kind = Kind::null;
+    int line = 0;
+    std::string text;            // a scalar's
+    std::vector<int> children;   // a list's entries; a map's key, value, key, value, ...
+  };
+  struct Tree {
+    std::vector<Data> nodes;
+  };
+  YamlNode(std::shared_ptr<const Tree> tree, int index) : tree_(std::move(tree)), index_(index) {}
+  const Data& data() const { return tree_->nodes[static_cast<std::size_t>(index_)]; }
+  YamlNode child(std::size_t i) const {
+    if (!defined() || i >= data().children.size()) return {};
+    return {tree_, data().children[i]};
+  }
+  friend YamlNode parse_yaml(const std::string& text, const std::string& source);
+
+  std::shared_ptr<const Tree> tree_;
+  int index_ = -1;
+};
+
 /// 1-based line of a node, or `fallback` when it has none.
-inline int line_of(const YAML::Node& node, int fallback) {
-  return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : fallback;
-}
+inline int line_of(const YamlNode& node, int fallback) { return node.defined() ? node.line() : fallback; }
 
 /// A YAML node with the file it is in, its key path and its line: the line of its key for a
 /// map entry (a missing key has its parent's line), its own line for a list entry. Every
 /// accessor fails with a ConfigError in the house format.
 class Value {
  public:
-  Value(const std::string& source, YAML::Node node, std::string path, int line)
+  Value(const std::string& source, YamlNode node, std::string path, int line)
       : source_(&source), node_(std::move(node)), path_(std::move(path)), line_(line) {}
 
   const std::string& path() const { return path_; }
   const std::string& source() const { return *source_; }
   int line() const { return line_; }
-  bool present() const { return node_.IsDefined() && !node_.IsNull(); }
+  bool present() const { return node_.defined() && !node_.is_null(); }
 
   [[noreturn]] void fail(std::string_view what, std::string_view expected) const {
     fail_with(fmt::format("{}; expected {}", what, expected));
@@ -111,16 +162,17 @@ class Value {
   // -- maps
   void expect_map(std::string_view expected) const {
     if (!present()) fail("missing", expected);
-    if (!node_.IsMap()) fail(fmt::format("{} is not a map", describe()), expected);
+    if (!node_.is_map()) fail(fmt::format("{} is not a map", describe()), expected);
   }
   /// Calls f(name, key) for each key of a map, failing on a key given twice.
   template <class F>
   void for_each_key(std::string_view expected, F&& f) const {
     expect_map(expected);
     std::map<std::string, int> seen;
-    for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const Value key(*source_, it->first, child_path(it->first.Scalar()), line_of(it->first, line_));
-      const std::string name = it->first.Scalar();
+    for (std::size_t i = 0; i < node_.size(); ++i) {
+      const YamlNode key_node = node_.key(i);
+      const std::string& name = key_node.scalar();
+      const Value key(*source_, key_node, child_path(name), line_of(key_node, line_));
       if (const auto [at, fresh] = seen.emplace(name, key.line()); !fresh)
         key.fail(fmt::format("duplicate key '{}' (first at line {})", quoted_excerpt(name), at->second), "each key once");
       f(name, key);
@@ -148,20 +200,20 @@ class Value {
   std::vector<std::pair<Value, Value>> entries(std::string_view expected) const {
     expect_map(expected);
     std::vector<std::pair<Value, Value>> out;
-    for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const std::string name = it->first.Scalar();
-      const int line = line_of(it->first, line_);
-      out.emplace_back(Value(*source_, it->first, child_path(name), line), Value(*source_, it->second, child_path(name), line));
+    for (std::size_t i = 0; i < node_.size(); ++i) {
+      const YamlNode key = node_.key(i);
+      const std::string& name = key.scalar();
+      const int line = line_of(key, line_);
+      out.emplace_back(Value(*source_, key, child_path(name), line), Value(*source_, node_.value(i), child_path(name), line));
     }
     return out;
   }
   bool has(std::string_view key) const { return get(key).present(); }
   Value get(std::string_view key) const {
-    if (node_.IsMap())
-      for (auto it = node_.begin(); it != node_.end(); ++it)
-        if (it->first.IsScalar() && it->first.Scalar() == key)
-          return Value(*source_, it->second, child_path(key), line_of(it->first, line_));
-    return Value(*source_, YAML::Node(YAML::NodeType::Undefined), child_path(key), line_);
+    for (std::size_t i = 0; i < node_.size() && node_.is_map(); ++i)
+      if (const YamlNode k = node_.key(i); k.is_scalar() && k.scalar() == key)
+        return Value(*source_, node_.value(i), child_path(key), line_of(k, line_));
+    return Value(*source_, YamlNode(), child_path(key), line_);
   }
   Value require(std::string_view key, std::string_view expected) const {
     Value v = get(key);
@@ -172,24 +224,24 @@ class Value {
   // -- sequences
   std::size_t expect_sequence(std::string_view expected, std::size_t min_size = 0) const {
     if (!present()) fail("missing", expected);
-    if (!node_.IsSequence()) fail(fmt::format("{} is not a list", describe()), expected);
+    if (!node_.is_sequence()) fail(fmt::format("{} is not a list", describe()), expected);
     if (node_.size() < min_size)
       fail(fmt::format("the list has {} entr{}", node_.size(), node_.size() == 1 ? "y" : "ies"), expected);
     return node_.size();
   }
   Value at(std::size_t i) const {
-    const YAML::Node& node = node_;
-    return Value(*source_, node[i], fmt::format("{}[{}]", path_, i), line_of(node[i], line_));
+    const YamlNode item = node_.item(i);
+    return Value(*source_, item, fmt::format("{}[{}]", path_, i), line_of(item, line_));
   }
-  bool is_sequence() const { return present() && node_.IsSequence(); }
-  bool is_map() const { return present() && node_.IsMap(); }
-  bool is_scalar() const { return present() && node_.IsScalar(); }
+  bool is_sequence() const { return node_.is_sequence(); }
+  bool is_map() const { return node_.is_map(); }
+  bool is_scalar() const { return node_.is_scalar(); }
 
   // -- scalars
   std::string text(std::string_view expected) const {
     if (!present()) fail("missing", expected);
-    if (!node_.IsScalar()) fail(fmt::format("{} is not a single value", describe()), expected);
-    return node_.Scalar();
+    if (!node_.is_scalar()) fail(fmt::format("{} is not a single value", describe()), expected);
+    return node_.scalar();
   }
   double number(std::string_view expected) const {
     const std::string s = text(expected);
@@ -270,20 +322,25 @@ class Value {
     return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
   }
   std::string describe() const {
-    if (node_.IsScalar()) return fmt::format("'{}'", quoted_excerpt(node_.Scalar()));
-    if (node_.IsSequence()) return "a list";
-    if (node_.IsMap()) return "a map";
+    if (node_.is_scalar()) return fmt::format("'{}'", quoted_excerpt(node_.scalar()));
+    if (node_.is_sequence()) return "a list";
+    if (node_.is_map()) return "a map";
     return "nothing";
   }
 
   const std::string* source_;
-  YAML::Node node_;
+  YamlNode node_;
   std::string path_;
   int line_;
 };
 
-/// @throws ConfigError at the line of a syntax error
-YAML::Node parse_yaml(const std::string& text, const std::string& source);
+/// The first (only) document of a YAML text, read with libyaml (the YAML reference parser;
+/// yaml-cpp 0.7, used before, looped without end on some malformed texts). An empty text is
+/// an undefined node.
+/// @throws ConfigError naming `source` and the line: a syntax error, a control character,
+///   text that is not UTF-8, nesting deeper than limits::max_yaml_depth, an alias to no
+///   anchor, a second document with content.
+YamlNode parse_yaml(const std::string& text, const std::string& source);
 
 /// The file's text; a ConfigError (a config or modes file) when it cannot be read.
 std::string read_text(const fs::path& path, std::string_view what);

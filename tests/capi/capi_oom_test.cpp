@@ -1,7 +1,7 @@
 // std::bad_alloc never crosses the C boundary: a global operator new that fails at the k-th
 // allocation, for each k of the allocations one creation makes, makes
 // beamsense_model_create_from_string and beamsense_workspace_create fail at every one of
-// them, in the library, yaml-cpp and the standard library alike (the shared library's
+// them, in the library, its YAML tree and the standard library alike (the shared library's
 // operator new is this one). Each attempt must return BEAMSENSE_E_OUT_OF_MEMORY with its
 // message, never throw or abort.
 //

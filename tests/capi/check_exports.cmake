@@ -1,6 +1,6 @@
 # cmake -DLIBRARY=libbeamsense_c.so -DHEADER=beamsense.h -P check_exports.cmake
 # Fails unless `nm -D --defined-only LIBRARY` lists exactly the functions the header declares
-# with BEAMSENSE_C_API: no C++ symbol of the library, Eigen, yaml-cpp or fmt leaks out.
+# with BEAMSENSE_C_API: no C++ symbol of the library, Eigen, libyaml or fmt leaks out.
 find_program(NM nm REQUIRED)
 file(STRINGS ${HEADER} _lines REGEX "^BEAMSENSE_C_API ")
 set(_declared "")

@@ -500,7 +500,8 @@ TEST(ConfigErrors, DuplicateKey) {
 
 TEST(ConfigErrors, YamlSyntaxError) {
   EXPECT_EQ(error_of(with("[0.045, 0.090, 0.135, 0.270, 0.540]", "[0.045, 0.090, 0.135, 0.270, 0.540")),
-            "test.yaml:9: YAML syntax error: end of sequence flow not found; expected well-formed YAML");
+            "test.yaml:9: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence that "
+            "starts at line 8); expected well-formed YAML");
 }
 
 TEST(ConfigErrors, UnknownOptionValue) {
@@ -699,7 +700,8 @@ TEST_F(ConfigFiles, ModesFileSyntaxErrorNamesTheModesFile) {
   const fs::path cfg = write("beam.yaml", with("flapwise: {source: analytic, count: 5}",
                                                "flapwise: {source: file, path: modes.yaml, count: 2}"));
   EXPECT_EQ(modes_error(cfg),
-            modes.string() + ":3: YAML syntax error: end of sequence flow not found; expected well-formed YAML");
+            modes.string() + ":3: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence "
+                             "that starts at line 2); expected well-formed YAML");
 }
 
 
@@ -903,7 +905,7 @@ std::string nested_lists(int depth) {
 }
 
 // Pins: deep nesting used to reach yaml-cpp's recursion (a "bad file" or a crash); it is a
-// config error naming the file, the line and the limit, from a scan before yaml-cpp.
+// config error naming the file, the line and the limit, at the event over the limit.
 TEST(ConfigLimits, YamlDepthJustUnderAndJustOver) {
   const std::string over_message = fmt::format("YAML nesting deeper than {} levels", limits::max_yaml_depth);
   // Just under: the depth is accepted, the file then fails on its unknown key.
@@ -947,6 +949,52 @@ TEST(ConfigLimits, ModeCountJustUnderAndJustOver) {
                           "most {} modes per direction (docs/file-formats.md \"Limits\")",
                           count, max, max));
   }
+}
+
+// Pins what the libyaml-built tree (src/io/yaml_value.cpp) keeps of YAML: an alias is its
+// anchor's value, an alias before (or inside) its anchor's value is an error at its line,
+// only an unquoted ~ / null / nothing is null, tags are ignored, a key's line is its own.
+TEST(ConfigYaml, AnchorsAliasesNullsAndTags) {
+  const std::string aliased = with("  chordwise: {source: analytic, count: 5}\n  flapwise: {source: analytic, count: 5}\n",
+                                   "  chordwise: &five {source: analytic, count: 4}\n  flapwise: *five\n");
+  const Config c = parse_config(aliased, "test.yaml");
+  EXPECT_EQ(c.chordwise.count, 4);
+  EXPECT_EQ(c.flapwise.count, 4);
+  EXPECT_EQ(error_of(with("  flapwise: {source: analytic, count: 5}", "  flapwise: *later")),
+            "test.yaml:15: the alias '*later' names no anchor before it; expected '&later' on a complete value "
+            "earlier in the document");
+  const std::string inside = error_of(with("beam:\n  length: 0.91", "beam: &b\n  length: 0.91\n  again: *b"));
+  EXPECT_EQ(inside.rfind("test.yaml:3: the alias '*b' names no anchor before it", 0), 0u) << inside;
+  const std::string quoted = error_of(with("section:\n  type: circle", "section:\n  type: \"null\""));
+  EXPECT_NE(quoted.find("unknown section type 'null'"), std::string::npos) << quoted;
+  const std::string plain = error_of(with("section:\n  type: circle", "section:\n  type: null"));
+  EXPECT_NE(plain.find("section.type: missing"), std::string::npos) << plain;
+  EXPECT_EQ(parse_config(with("  length: 0.91", "  length: !!float 0.91"), "test.yaml").beam.length, 0.91);
+}
+
+// Pins: a Config whose count was changed in code (a study's --modes) reached the mode
+// constructors unchecked (std::bad_alloc at 10^6); make_modes checks the limit first.
+TEST(ConfigLimits, MakeModesChecksACountChangedInCode) {
+  Config c = parse_config(kBase, "test.yaml");
+  c.torsion.count = limits::max_modes_per_direction;
+  EXPECT_EQ(make_modes(c).torsion->count(), limits::max_modes_per_direction);
+  c.torsion.count = limits::max_modes_per_direction + 1;
+  EXPECT_THROW(
+      {
+        try {
+          (void)make_modes(c);
+        } catch (const ConfigError& e) {
+          EXPECT_EQ(std::string(e.what()).rfind(fmt::format("test.yaml: modes.torsion.count: {} modes is more than "
+                                                            "the limit of {}",
+                                                            limits::max_modes_per_direction + 1,
+                                                            limits::max_modes_per_direction),
+                                                0),
+                    0u)
+              << e.what();
+          throw;
+        }
+      },
+      ConfigError);
 }
 
 /// kBase with `n` stations evenly in (0, 0.91] and `sensors` as the sensor list.
@@ -1031,15 +1079,29 @@ TEST_F(ConfigFiles, ModesFileModeCountJustUnderAndJustOver) {
 }
 
 // Pins: a ',' where a value should start outside [ ] or { } made yaml-cpp 0.7 loop and
-// allocate for minutes (a one-byte config ","; fuzz/fuzz_config.cpp's timeout); it is a
-// syntax error at its line. Valid commas (in a flow list, in a plain or quoted scalar) stay.
+// allocate for minutes (a one-byte config ","; fuzz/fuzz_config.cpp's timeout), and so did an
+// anchor after a quoted scalar ("\"\"&i, .]", found after a hand-written scan had been added);
+// libyaml checks the text first, and each is a syntax error at its line. Valid commas (in a
+// flow list, in a plain or quoted scalar) stay.
 TEST(ConfigErrors, StrayCommaIsASyntaxErrorNotAHang) {
-  for (const char* text : {",", ",# 1", "# T P # m from th09 m\n,# 1rroot\n", "[1],", "{a: 1} ,", "a: [1],",
-                           "beam: {length: 1}\n  ,\n", "!,c", "&a,", "a: \"x\",", "a: ,b"}) {
+  const std::string fuzz_timeout = "# The cira888\n  \"\"\"\"\"\"\"\"\"" + std::string(86, '\xff') +
+                                   "\"\"\"&\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"\"i, .]\n";
+  for (const std::string text : {",", ",# 1", "# T P # m from th09 m\n,# 1rroot\n", "[1],", "{a: 1} ,", "a: [1],",
+                                 "beam: {length: 1}\n  ,\n", "!,c", "&a,", "a: \"x\",", "a: ,b", "\"\"&i, .]\n",
+                                 "\"\" &i, .]\n", "\",\",", fuzz_timeout.c_str()}) {
     const std::string m = error_of(text);
-    EXPECT_NE(m.find("a ',' outside [ ] or { }"), std::string::npos) << text << "\n" << m;
+    EXPECT_NE(m.find(": YAML syntax error: "), std::string::npos) << text << "\n" << m;
   }
-  EXPECT_EQ(error_of("# x\n,\n").substr(0, 12), "test.yaml:2:");
+  EXPECT_EQ(error_of("# x\n,\n"),
+            "test.yaml:2: YAML syntax error: did not find expected node content (while parsing a block node that "
+            "starts at line 2); expected well-formed YAML");
+  // Not UTF-8 (YAML texts are): the line of the byte, and the byte.
+  EXPECT_EQ(error_of("a: 1\nb: caf\xff\n"),
+            "test.yaml:2: YAML syntax error: invalid leading UTF-8 octet (byte 0xff); expected well-formed YAML");
+  EXPECT_EQ(error_of(fuzz_timeout).substr(0, 12), "test.yaml:2:");
+  // Valid YAML (the plain scalar "-! ,") on which yaml-cpp 0.7 looped: read, and not a map.
+  const std::string valid = error_of("! -!\n,");
+  EXPECT_EQ(valid.rfind("test.yaml:1: (top level): '-! ,' is not a map", 0), 0u) << valid;
   // A control character, which yaml-cpp also looped on (" \0,\0").
   EXPECT_EQ(error_of(std::string(" \0,\0", 4)),
             "test.yaml:1: a control character (byte 0x00) in the text; expected a YAML text file (printable "
@@ -1049,7 +1111,7 @@ TEST(ConfigErrors, StrayCommaIsASyntaxErrorNotAHang) {
   for (const char* text : {"a: b,c\n", "a: [1, 2]\n", "a: \"x,y\"\n", "a: 1 # x, y\n", "a: [1,\n    2]\n",
                            "a: !!str x,y\n", "a: 'it''s, ok'\n"}) {
     const std::string m = error_of(text);
-    EXPECT_EQ(m.find("a ',' outside"), std::string::npos) << text << "\n" << m;
+    EXPECT_EQ(m.find("YAML syntax error"), std::string::npos) << text << "\n" << m;
   }
 }
 

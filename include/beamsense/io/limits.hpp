@@ -17,8 +17,8 @@ inline constexpr std::size_t max_stations = 1000;
 inline constexpr std::size_t max_channels = 10000;
 /// Bytes of one line of a CSV file (the line end excluded).
 inline constexpr std::size_t max_csv_line_bytes = std::size_t{1} << 20;  // 1 MiB
-/// Bytes of a file that is read whole (configuration, modes file): yaml-cpp holds every scalar
-/// as a node, about 25 times the text (a 38 MB modes file took 1 GB and 10-15 s).
+/// Bytes of a file that is read whole (configuration, modes file): the parsed tree holds every
+/// scalar as a node, several times the text (docs/file-formats.md "Limits" has the measure).
 inline constexpr std::size_t max_whole_file_bytes = std::size_t{16} << 20;  // 16 MiB
 /// Bytes of an FE results file (.frd, .f06, .pch, Nastran bulk data), read whole too: real
 /// solid-mesh results are far larger than a configuration.
