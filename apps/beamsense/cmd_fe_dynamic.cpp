@@ -27,7 +27,8 @@ void setup_dynamic(CLI::App& sub, DynamicOptions& o) {
                  "step:duration=D [s] (default sin:period=20,duration=40)");
   sub.add_option("--dt", o.dt, "time increment of the modal dynamic step [s] (default 1e-3)")
       ->check(CLI::PositiveNumber);
-  sub.add_option("--modes", o.modes, "eigenmodes of the modal superposition (default 12)")->check(CLI::PositiveNumber);
+  sub.add_option("--modes", o.modes, "eigenmodes of the modal superposition (default 12)")
+      ->check(CLI::Range(1, 3 * limits::max_modes_per_direction));
   sub.add_option("--output-every", o.output_every,
                  "write a frame every n increments (default: at most 1000 frames)")
       ->check(CLI::PositiveNumber);

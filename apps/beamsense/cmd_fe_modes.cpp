@@ -17,10 +17,12 @@ struct ModesOptions {
 
 void setup_modes(CLI::App& sub, ModesOptions& o) {
   add_common(sub, o.common);
-  sub.add_option("--count", o.count, "eigenmodes to compute (default 12)")->check(CLI::PositiveNumber);
+  // At most the modes a modes file holds (3 directions x limits::max_modes_per_direction).
+  sub.add_option("--count", o.count, "eigenmodes to compute (default 12)")
+      ->check(CLI::Range(1, 3 * limits::max_modes_per_direction));
   sub.add_option("--out", o.out, "modes YAML to write (numerical shape functions, docs/file-formats.md)");
   sub.add_option("--sections", o.sections, "evenly spaced span points of the extracted modes (default 20)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));
 }
 
 int run_modes(const ModesOptions& o) {

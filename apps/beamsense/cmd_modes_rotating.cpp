@@ -36,9 +36,9 @@ void setup(CLI::App& sub, RotatingOptions& o) {
   sub.add_option("--modes", o.modes, "number of modes computed (all directions together, lowest first)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  sub.add_option("--elements", o.elements, "number of equal finite elements along the blade")
+  sub.add_option("--elements", o.elements, "number of equal finite elements along the blade (the eigenproblem is dense)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+      ->check(CLI::Range(1, RotatingBeamOptions::max_elements));
   sub.add_option("--campbell", o.campbell,
                  "also write a Campbell sweep CSV (omega,mode,direction,frequency_hz): 25 speeds from 0 to 1.2 x "
                  "omega; written atomically");

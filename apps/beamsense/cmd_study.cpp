@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "beamsense/io/config.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/study/fault_study.hpp"
 #include "beamsense/study/validation.hpp"
@@ -302,7 +303,7 @@ void add_study(CLI::App& app, Runner& runner) {
                         {CLI::PositiveNumber});
         sub.add_option("--modes", o.modes,
                        "modes per direction (default: the config's, capped at the stations kept)")
-            ->check(CLI::PositiveNumber);
+            ->check(CLI::Range(1, limits::max_modes_per_direction));
       },
       "small load case 2 (Fy=-10000,Fz=-10000,Mt=1000)", run_stations);
   add_study(
@@ -336,7 +337,8 @@ void add_study(CLI::App& app, Runner& runner) {
       "Which single and double channel faults the layout detects and isolates, and the predicted shape-error "
       "growth once they are left out (docs/faults.md)",
       [](CLI::App& sub, StudyOptions& o) {
-        sub.add_option("--modes", o.modes, "modes per direction (default: the config's)")->check(CLI::PositiveNumber);
+        sub.add_option("--modes", o.modes, "modes per direction (default: the config's)")
+            ->check(CLI::Range(1, limits::max_modes_per_direction));
         sub.add_flag("--no-pairs", o.no_pairs, "single channels only (no double losses)");
       },
       "large load case 2 (Fy=150000,Fz=150000,Mt=-10000)", run_faults);

@@ -19,6 +19,7 @@
 
 #include "beamsense/io/config.hpp"
 #include "beamsense/io/csv.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/fe/fe.hpp"
 #include "beamsense/fe_truth/combinations.hpp"

@@ -112,8 +112,9 @@ RotatingBeamSolver::RotatingBeamSolver(BladeProperties blade, RotatingBeamOption
   const double L = blade_.length;
   check_finite(L, "blade.length");
   if (L <= 0) throw InputError("blade.length: " + num(L) + " m; expected a blade length > 0");
-  if (options_.elements < 1)
-    throw InputError("options.elements: " + std::to_string(options_.elements) + "; expected at least 1 element");
+  if (options_.elements < 1 || options_.elements > RotatingBeamOptions::max_elements)
+    throw InputError("options.elements: " + std::to_string(options_.elements) + " elements; expected 1 to " +
+                     std::to_string(RotatingBeamOptions::max_elements) + " elements (docs/rotor.md)");
   const auto& t = blade_.sections;
   if (t.size() < 2)
     throw InputError("blade.sections: " + std::to_string(t.size()) +

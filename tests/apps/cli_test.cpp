@@ -19,6 +19,7 @@
 #include "beamsense/core/geometry.hpp"
 #include "beamsense/io/config.hpp"
 #include "beamsense/io/csv.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/rotor/rotating_beam.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -683,6 +684,40 @@ TEST_F(Cli, ModesRotatingFailureKeepsExistingFilesAndNamesTheProblem) {
   EXPECT_NE(r.err.find("nodensity.yaml: material: no density"), std::string::npos) << r.err;
   EXPECT_EQ(read_text(path("modes.yaml")), "old");
   EXPECT_TRUE(temporaries().empty());
+}
+
+// Pins: `modes rotating --elements 100000` ended in std::bad_alloc (exit 1) and 2000
+// elements ran out of 9 GiB (the eigenproblem is dense); `study stations --modes 100000` and
+// `study faults --modes 1000000` ended in std::bad_alloc. Each count is capped: just over
+// is a command-line error naming the option, just under runs.
+TEST_F(Cli, ModeAndElementCountsAreCappedJustUnderAndJustOver) {
+  write_text(path("c.yaml"), strip_config("rotor: {omega: 30, hub_radius: 0.1, blades: 4}", kAnalyticModes));
+  const int max_elements = beamsense::RotatingBeamOptions::max_elements;
+  Result r = run(fmt::format("modes rotating --config c.yaml --out over.yaml --elements {}", max_elements + 1));
+  EXPECT_GE(r.status, 100) << r.err;
+  EXPECT_NE(r.err.find("--elements"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("over.yaml")));
+  r = run_expect(fmt::format("modes rotating --config c.yaml --out under.yaml --elements {}", max_elements), 0);
+  EXPECT_TRUE(fs::exists(path("under.yaml")));
+
+  const int max_modes = beamsense::limits::max_modes_per_direction;
+  for (const char* study : {"stations", "faults"}) {
+    r = run(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes + 1));
+    EXPECT_GE(r.status, 100) << study << "\n" << r.err;
+    EXPECT_NE(r.err.find("--modes"), std::string::npos) << r.err;
+    // Just under: the models are made (200 modes per direction); `stations` tabulates them as
+    // underdetermined, `faults` refuses the count as an input error (more torsion modes than
+    // stations); neither is an internal error.
+    r = run_expect(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes),
+                   std::string_view(study) == "stations" ? 0 : 2);
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  }
+  r = run(fmt::format("fe modes --config '{}' --count {}", kExample, 3 * max_modes + 1));
+  EXPECT_GE(r.status, 100) << r.err;
+  EXPECT_NE(r.err.find("--count"), std::string::npos) << r.err;
+  r = run(fmt::format("fe dynamic --config '{}' --modes {}", kExample, 3 * max_modes + 1));
+  EXPECT_GE(r.status, 100) << r.err;
+  EXPECT_NE(r.err.find("--modes"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, ModesRotatingUsesTheBladePropertiesTableAndTheOmegaOption) {

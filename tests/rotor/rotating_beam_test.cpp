@@ -78,6 +78,24 @@ TEST(RotatingBeam, NonRotatingUniformCantileverMatchesExactRoots) {
   }
 }
 
+// Pins: the element count was unbounded (100000 elements: std::bad_alloc; 2000: 9 GiB of a
+// dense eigenproblem); 1 .. max_elements is accepted, anything else is an input error.
+TEST(RotatingBeam, ElementCountJustUnderAndJustOverTheLimit) {
+  const BladeProperties blade = BladeProperties::uniform(1.0, unit_section());
+  constexpr int max = RotatingBeamOptions::max_elements;
+  EXPECT_EQ(RotatingBeamSolver(blade, {.elements = max}).elements(), max);
+  for (const int n : {max + 1, 100000, 0}) {
+    try {
+      (void)RotatingBeamSolver(blade, {.elements = n});
+      ADD_FAILURE() << n << " elements accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "options.elements: " + std::to_string(n) + " elements; expected 1 to " + std::to_string(max) +
+                    " elements (docs/rotor.md)");
+    }
+  }
+}
+
 TEST(RotatingBeam, FrequenciesInHzAreRadPerSecondOverTwoPi) {
   const RotatingBeamSolver solver(BladeProperties::uniform(1.0, unit_section()), {.elements = 10});
   const RotatingBeamModes m = solver.solve({.omega = 3.0}, 4);

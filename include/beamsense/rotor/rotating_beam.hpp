@@ -66,7 +66,12 @@ struct ModeShapePoint {
 
 /// Options of the discretisation.
 struct RotatingBeamOptions {
-  int elements = 40;  ///< number of equal finite elements (>= 1)
+  /// At most this many elements: the eigenproblem is dense, 7 degrees of freedom per element,
+  /// so time and memory grow as elements^3 and elements^2 (measured with `beamsense modes
+  /// rotating`, 8 modes: 200 elements 3.0 s and 131 MiB, 300 elements 8.4 s and 284 MiB;
+  /// 2000 elements ran out of 9 GiB).
+  static constexpr int max_elements = 200;
+  int elements = 40;  ///< number of equal finite elements, 1 .. max_elements
 };
 
 /// The modes of one operating point, in increasing frequency order.
@@ -112,7 +117,8 @@ class RotatingBeamModes {
 class RotatingBeamSolver {
  public:
   /// @throws InputError naming the field for a bad table (non-positive stiffness or mass,
-  /// negative inertia, non-increasing xi, table not spanning [0, length], ...) or options.
+  /// negative inertia, non-increasing xi, table not spanning [0, length], ...) or options
+  /// (elements outside 1 .. RotatingBeamOptions::max_elements).
   explicit RotatingBeamSolver(BladeProperties blade, RotatingBeamOptions options = {});
   /// The lowest `modes` modes at `state`.
   /// @throws InputError for omega < 0, hub_radius < 0, |precone| >= pi/2, modes < 1 or more
