@@ -58,6 +58,7 @@ struct Mbdyn {
   std::string path;
   int tx = -1;
   double last_time = -INFINITY;
+  bool connected_once = false;
   Mbdyn() {
     path = beamsense::fuzz::input_file(".sock").string();
     ::unlink(path.c_str());
@@ -74,12 +75,18 @@ struct Mbdyn {
     a.sun_family = AF_UNIX;
     std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
     if (tx < 0 || ::connect(tx, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) std::abort();
-    // The source accepts in next(); a new connection is a new run (times start again).
+    // The source accepts in next(): the connection is already queued on the listening socket,
+    // so the first call accepts it at once and returns idle. (Waiting for a second idle cost
+    // 10 ms per reconnect: the harness ran at 300 inputs/s.) A new connection is a new run
+    // (times start again); from the second one on, the source counts it.
+    const auto reconnects = stats.reconnects.load();
     for (int i = 0; i < 100; ++i) {
       const bs::ReadStatus s = source->next(10);
       if (s == bs::ReadStatus::failed) std::abort();
-      if (s == bs::ReadStatus::idle && i > 0) break;
+      if (s == bs::ReadStatus::idle) break;
     }
+    if (connected_once && stats.reconnects.load() != reconnects + 1) std::abort();  // not accepted
+    connected_once = true;
     last_time = -INFINITY;
   }
 };
