@@ -76,18 +76,24 @@ std::string read_file(const std::filesystem::path& path, std::string_view what, 
   // Not `ostringstream << rdbuf()`: that inserter catches any exception (a bad_alloc while
   // the text grows) and stops, returning a truncated text that may still parse (found by the
   // C API's out-of-memory test). read() fails loudly.
+  const auto too_large = [&] {
+    return InputError(fmt::format("{}: the file is larger than {} bytes (the limit for a {} read whole, "
+                                  "docs/file-formats.md \"Limits\"); expected a smaller {}",
+                                  path.string(), max_bytes, what, what),
+                      path.string());
+  };
   std::string text;
   char buffer[1 << 16];
   std::error_code ec;
-  if (const auto size = std::filesystem::file_size(path, ec); !ec && size <= max_bytes)
+  // A regular file over the limit is refused before a byte is read (it was read up to the
+  // limit first: 12.6 s and 1 GiB for a 1 GiB + 1 byte FE file).
+  if (const auto size = std::filesystem::file_size(path, ec); !ec) {
+    if (size > max_bytes) throw too_large();
     text.reserve(static_cast<std::size_t>(size));
+  }
   while (in.read(buffer, sizeof buffer), in.gcount() > 0) {
     const auto got = static_cast<std::size_t>(in.gcount());
-    if (got > max_bytes - text.size())  // checked before growing: a device never ends
-      throw InputError(fmt::format("{}: the file is larger than {} bytes (the limit for a {} read whole, "
-                                   "docs/file-formats.md \"Limits\"); expected a smaller {}",
-                                   path.string(), max_bytes, what, what),
-                       path.string());
+    if (got > max_bytes - text.size()) throw too_large();  // checked before growing: a device never ends
     text.append(buffer, got);
   }
   if (in.bad())

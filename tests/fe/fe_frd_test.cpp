@@ -1,12 +1,18 @@
 // CalculiX .frd reader: layout of real ccx 2.20 output, the synthetic modal model, fixed-width
 // values that touch, elements, datasets, and one test per malformed-file case.
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "beamsense/fe/fe.hpp"
+#include "beamsense/io/limits.hpp"
 #include "error_message.hpp"
 #include "fe_synthetic.hpp"
 
@@ -230,6 +236,35 @@ TEST(FeFrd, SyntheticModalModelRoundTrips) {
 }
 
 // ---- one test per malformed-file case ----------------------------------------------------
+
+long peak_rss_kb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// Pins: a results file of 1 GiB + 1 byte was read up to the limit before it was refused
+// (12.6 s and 1 GiB of memory through `modes extract`); it is now refused before a byte is
+// read. A (sparse) file of exactly the limit is read whole and fails as malformed at line 1.
+TEST(FeFrdErrors, FileSizeLimitJustOverAndJustUnder) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("beamsense_frd_limit_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::uintmax_t max = limits::max_fe_file_bytes;
+  const fs::path over = dir / "over.frd", at = dir / "at.frd";
+  { std::ofstream{over}; }
+  { std::ofstream{at}; }
+  fs::resize_file(over, max + 1);
+  fs::resize_file(at, max);
+  const long peak_before = peak_rss_kb();
+  EXPECT_EQ(testing::error_message([&] { (void)read_frd(over); }),
+            over.string() + ": the file is larger than 1073741824 bytes (the limit for a FE results file read whole, "
+                            "docs/file-formats.md \"Limits\"); expected a smaller FE results file");
+  EXPECT_LT(peak_rss_kb() - peak_before, 64 * 1024) << "kB: the file was read before the refusal";
+  const std::string m = testing::error_message([&] { (void)read_frd(at); });
+  EXPECT_EQ(m.rfind(at.string() + ":1: unknown record", 0), 0u) << m.substr(0, 200);
+  fs::remove_all(dir);
+}
 
 TEST(FeFrdErrors, TruncatedNodeBlock) {
   const std::string text = kCcx.substr(0, kCcx.find(" -1         3 1.66667E-01"));
