@@ -1,5 +1,6 @@
 // The real-time reconstruction service: blades (model + workspace + source + sinks) and
 // their threads. See docs/realtime.md.
+#include "beamsense/io/text.hpp"
 #include "beamsense/service/service.hpp"
 
 #include <algorithm>
@@ -35,7 +36,7 @@ BladeSpec parse_blade_spec(const std::string& text) {
     const std::string_view item = rest.substr(0, comma);
     rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
     const std::size_t eq = item.find('=');
-    if (eq == std::string_view::npos) throw InputError(fmt::format("--blade '{}': '{}' has no '='; {}", text, item, form));
+    if (eq == std::string_view::npos) throw InputError(fmt::format("--blade '{}': '{}' has no '='; {}", quoted_excerpt(text), quoted_excerpt(item), form));
     const std::string_view key = item.substr(0, eq);
     const std::string value(item.substr(eq + 1));
     if (key == "config") spec.config = value;
@@ -47,10 +48,10 @@ BladeSpec parse_blade_spec(const std::string& text) {
     else if (key == "faults" && (value == "yes" || value == "no"))
       spec.faults = value == "yes" ? BladeSpec::Faults::yes : BladeSpec::Faults::no;
     else if (key == "fault_log") spec.fault_log = value;
-    else throw InputError(fmt::format("--blade '{}': unknown key or value '{}'; {}", text, item, form));
+    else throw InputError(fmt::format("--blade '{}': unknown key or value '{}'; {}", quoted_excerpt(text), quoted_excerpt(item), form));
   }
   if (spec.config.empty() || spec.input.empty())
-    throw InputError(fmt::format("--blade '{}': config= and input= are required; {}", text, form));
+    throw InputError(fmt::format("--blade '{}': config= and input= are required; {}", quoted_excerpt(text), form));
   return spec;
 }
 
@@ -81,7 +82,7 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
         stream::rotate_files(spec_.fault_log, {spec_.fault_log + ".1"});  // keep what exists
       fault_log_ = std::fopen(spec_.fault_log.c_str(), "w");
       if (!fault_log_)
-        throw InputError(fmt::format("fault_log '{}': cannot create the file: {}", spec_.fault_log, std::strerror(errno)));
+        throw InputError(fmt::format("fault_log '{}': cannot create the file: {}", quoted_excerpt(spec_.fault_log), std::strerror(errno)));
       std::fwrite(kFaultLogHeader.data(), 1, kFaultLogHeader.size(), fault_log_);
       fault_line_.reserve(256);
       std::fflush(fault_log_);

@@ -1,4 +1,5 @@
 // The analytical truth of a config, frame by frame (simulation.hpp).
+#include "beamsense/io/text.hpp"
 #include "beamsense/simulate/simulation.hpp"
 
 #include <charconv>
@@ -55,14 +56,14 @@ LoadHistory parse_load_history(std::string_view text, std::string_view option) {
     return s;
   };
   auto fail = [&](std::string_view problem) -> LoadHistory {
-    throw InputError(fmt::format("{} '{}': {}; {}", option, text, problem, form));
+    throw InputError(fmt::format("{} '{}': {}; {}", option, quoted_excerpt(text), problem, form));
   };
   const std::size_t colon = text.find(':');
   const std::string_view kind = strip(text.substr(0, colon));
   LoadHistory h;
   if (kind == "sin") h.kind = LoadHistory::Kind::sine;
   else if (kind == "step") h.kind = LoadHistory::Kind::step;
-  else return fail(fmt::format("unknown history '{}'", kind));
+  else return fail(fmt::format("unknown history '{}'", quoted_excerpt(kind)));
   bool has_period = false, has_duration = false;
   std::string_view rest = colon == std::string_view::npos ? std::string_view{} : text.substr(colon + 1);
   while (!rest.empty()) {
@@ -70,16 +71,16 @@ LoadHistory parse_load_history(std::string_view text, std::string_view option) {
     const std::string_view token = strip(rest.substr(0, comma));
     rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
     const std::size_t eq = token.find('=');
-    if (eq == std::string_view::npos) return fail(fmt::format("'{}' has no '='", token));
+    if (eq == std::string_view::npos) return fail(fmt::format("'{}' has no '='", quoted_excerpt(token)));
     const std::string_view key = strip(token.substr(0, eq)), number = strip(token.substr(eq + 1));
     double value = 0.0;
     const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), value);
     if (ec != std::errc() || ptr != number.data() + number.size() || number.empty() || !std::isfinite(value) ||
         value <= 0.0)
-      return fail(fmt::format("'{}' is not a positive number", number));
+      return fail(fmt::format("'{}' is not a positive number", quoted_excerpt(number)));
     if (key == "period") h.period = value, has_period = true;
     else if (key == "duration") h.duration = value, has_duration = true;
-    else return fail(fmt::format("unknown key '{}'", key));
+    else return fail(fmt::format("unknown key '{}'", quoted_excerpt(key)));
   }
   if (!has_duration) return fail("duration is required");
   if (h.kind == LoadHistory::Kind::sine && !has_period) return fail("period and duration are both required");

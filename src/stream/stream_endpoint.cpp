@@ -19,6 +19,7 @@
 
 #include <fmt/core.h>
 
+#include "beamsense/io/text.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/stream/stream.hpp"
 #include "beamsense/stream/transport.hpp"
@@ -31,14 +32,14 @@ constexpr std::string_view kForms =
     "udp://HOST:PORT or replay:FILE.csv[?rate=FRAMES_PER_S]";
 
 [[noreturn]] void bad(std::string_view uri, std::string_view problem) {
-  throw InputError(fmt::format("'{}': {}; {}", uri, problem, kForms));
+  throw InputError(fmt::format("'{}': {}; {}", quoted_excerpt(uri), problem, kForms));
 }
 
 double positive_number(std::string_view uri, std::string_view key, std::string_view text) {
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value) || value <= 0.0)
-    bad(uri, fmt::format("{}='{}' is not a positive number", key, text));
+    bad(uri, fmt::format("{}='{}' is not a positive number", quoted_excerpt(key), quoted_excerpt(text)));
   return value;
 }
 
@@ -50,7 +51,7 @@ void parse_host_port(std::string_view uri, std::string_view rest, Endpoint& e) {
   int value = -1;
   const auto [ptr, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
   if (ec != std::errc() || ptr != port.data() + port.size() || value < 0 || value > 65535)
-    bad(uri, fmt::format("port '{}' is not an integer in [0, 65535]", port));
+    bad(uri, fmt::format("port '{}' is not an integer in [0, 65535]", quoted_excerpt(port)));
   e.port = value;
 }
 
@@ -128,7 +129,7 @@ Endpoint parse_endpoint(std::string_view uri) {
     else if (is_mbdyn && key == "time" && eq == std::string_view::npos) e.with_time = true;
     else if (is_mbdyn && key == "dt") e.dt = positive_number(uri, key, value);
     else if (e.kind == Endpoint::Kind::replay && key == "rate") e.rate = positive_number(uri, key, value);
-    else bad(uri, fmt::format("unknown or misplaced option '{}'", item));
+    else bad(uri, fmt::format("unknown or misplaced option '{}'", quoted_excerpt(item)));
   }
   if (e.port == 0 && !e.listen && e.kind == Endpoint::Kind::mbdyn_tcp)
     bad(uri, "port 0 (ephemeral) only makes sense with ?listen");

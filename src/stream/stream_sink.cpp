@@ -18,6 +18,7 @@
 
 #include <fmt/core.h>
 
+#include "beamsense/io/text.hpp"
 #include "beamsense/io/csv.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/stream/stream.hpp"
@@ -130,7 +131,7 @@ class LogSink final : public Sink {
     if (::stat(path.c_str(), &st) == 0 && st.st_size > 0) rotate_files(path_, rotated_);  // keep what exists
     open();
     if (fd_ < 0)
-      throw InputError(fmt::format("--log '{}': cannot create the file: {}", path, std::strerror(errno)));
+      throw InputError(fmt::format("--log '{}': cannot create the file: {}", quoted_excerpt(path), std::strerror(errno)));
     writer_ = std::thread([this] { write_loop(); });
   }
   ~LogSink() override { close(); }
@@ -332,11 +333,11 @@ std::unique_ptr<Sink> make_output(const Endpoint& e, int points, StreamStats& st
     case Endpoint::Kind::mbdyn_tcp:
     case Endpoint::Kind::mbdyn_unix: return std::make_unique<MbdynSink>(e, points, stats);
     case Endpoint::Kind::udp:
-      if (e.port == 0) throw InputError(fmt::format("'{}': an output needs a port other than 0", e.text));
+      if (e.port == 0) throw InputError(fmt::format("'{}': an output needs a port other than 0", quoted_excerpt(e.text)));
       return std::make_unique<UdpSink>(e, points, stats);
     case Endpoint::Kind::replay: break;
   }
-  throw InputError(fmt::format("'{}': replay: is an input, not an output", e.text));
+  throw InputError(fmt::format("'{}': replay: is an input, not an output", quoted_excerpt(e.text)));
 }
 
 std::unique_ptr<Sink> make_log(const std::string& path, LogOptions options, StreamStats& stats) {

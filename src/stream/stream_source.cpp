@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <fmt/core.h>
 
+#include "beamsense/io/text.hpp"
 #include "beamsense/io/csv.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/stream/stream.hpp"
@@ -258,7 +259,7 @@ class ReplaySource final : public Source {
     if (static_cast<int>(channels.size()) != o.values)
       throw InputError(fmt::format("'{}': a replay input carries {} strain channels and no truth; the input "
                                    "was declared with {} values per record (drop truth=yes)",
-                                   e.text, channels.size(), o.values));
+                                   quoted_excerpt(e.text), channels.size(), o.values));
     start_ = Clock::now();
   }
   std::string describe() const override { return endpoint_.path; }
@@ -309,7 +310,7 @@ std::unique_ptr<Source> make_source(const Endpoint& e, const SourceOptions& o, S
     case Endpoint::Kind::udp: return std::make_unique<UdpSource>(e, o, s);
     case Endpoint::Kind::replay: return std::make_unique<ReplaySource>(e, o, s, replay_channels);
   }
-  throw InputError(fmt::format("'{}': not an input", e.text));
+  throw InputError(fmt::format("'{}': not an input", quoted_excerpt(e.text)));
 }
 
 }  // namespace beamsense::stream

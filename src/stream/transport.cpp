@@ -1,5 +1,6 @@
 // Stream layer: the transport (transport.hpp): sockets of endpoints, a peer connection with
 // back-off, UDP datagrams with the end marker.
+#include "beamsense/io/text.hpp"
 #include "beamsense/stream/transport.hpp"
 
 #include <arpa/inet.h>
@@ -34,7 +35,7 @@ sockaddr_in resolve_ipv4(const Endpoint& e) {
   hints.ai_family = AF_INET;
   addrinfo* found = nullptr;
   if (const int rc = getaddrinfo(e.host.c_str(), nullptr, &hints, &found); rc != 0 || !found)
-    throw InputError(fmt::format("'{}': cannot resolve host '{}': {}", e.text, e.host, gai_strerror(rc)));
+    throw InputError(fmt::format("'{}': cannot resolve host '{}': {}", quoted_excerpt(e.text), quoted_excerpt(e.host), gai_strerror(rc)));
   a.sin_addr = reinterpret_cast<sockaddr_in*>(found->ai_addr)->sin_addr;
   freeaddrinfo(found);
   return a;
@@ -67,7 +68,7 @@ void close_fd(int& fd) noexcept {
 int listen_socket(const Endpoint& e) {
   const bool unix_socket = e.kind == Endpoint::Kind::mbdyn_unix;
   const int fd = ::socket(unix_socket ? AF_UNIX : AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw InputError(fmt::format("'{}': socket: {}", e.text, std::strerror(errno)));
+  if (fd < 0) throw InputError(fmt::format("'{}': socket: {}", quoted_excerpt(e.text), std::strerror(errno)));
   int rc = 0;
   if (unix_socket) {
     // A stale socket file of an earlier run is removed; anything else at the path is not.
@@ -77,7 +78,7 @@ int listen_socket(const Endpoint& e) {
         ::close(fd);
         throw InputError(fmt::format("'{}': {} exists and is not a socket; expected a free path for the listening "
                                      "UNIX socket",
-                                     e.text, e.path));
+                                     quoted_excerpt(e.text), e.path));
       }
       // A socket that accepts a connection belongs to a running process: not ours to remove.
       const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -88,7 +89,7 @@ int listen_socket(const Endpoint& e) {
         ::close(fd);
         throw InputError(fmt::format("'{}': another process is listening on {}; expected a free path for the "
                                      "listening UNIX socket",
-                                     e.text, e.path));
+                                     quoted_excerpt(e.text), e.path));
       }
       ::unlink(e.path.c_str());
     }
@@ -103,7 +104,7 @@ int listen_socket(const Endpoint& e) {
   if (rc != 0 || ::listen(fd, 1) != 0) {
     const int err = errno;
     ::close(fd);
-    throw InputError(fmt::format("'{}': cannot listen on {}: {}", e.text,
+    throw InputError(fmt::format("'{}': cannot listen on {}: {}", quoted_excerpt(e.text),
                                  unix_socket ? e.path : fmt::format("{}:{}", e.host, e.port), std::strerror(err)));
   }
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
@@ -115,14 +116,14 @@ namespace {
 /// A UDP socket bound (bind) or addressed (connect) to the endpoint. @throws InputError
 int udp_socket(const Endpoint& e, bool bind_it, int receive_buffer) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw InputError(fmt::format("'{}': socket: {}", e.text, std::strerror(errno)));
+  if (fd < 0) throw InputError(fmt::format("'{}': socket: {}", quoted_excerpt(e.text), std::strerror(errno)));
   if (receive_buffer > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
   const sockaddr_in a = resolve_or_close(fd, e);
   const auto* address = reinterpret_cast<const sockaddr*>(&a);
   if ((bind_it ? ::bind(fd, address, sizeof a) : ::connect(fd, address, sizeof a)) != 0) {
     const int err = errno;
     ::close(fd);
-    throw InputError(fmt::format("'{}': cannot {} {}:{}: {}", e.text, bind_it ? "bind" : "address", e.host, e.port,
+    throw InputError(fmt::format("'{}': cannot {} {}:{}: {}", quoted_excerpt(e.text), bind_it ? "bind" : "address", e.host, e.port,
                                  std::strerror(err)));
   }
   return fd;

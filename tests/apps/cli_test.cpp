@@ -425,6 +425,20 @@ TEST_F(Cli, EndlessInputsAreBoundedInputErrors) {
   EXPECT_LT(r.err.size(), 400u);
 }
 
+// Pins: `serve --blade`, `simulate --history` and an output URI echoed a long value whole.
+TEST_F(Cli, LongOptionValuesAreCutInMessages) {
+  const std::string long_value(100000, 'x');
+  for (const std::string& args :
+       {fmt::format("serve --blade {}", long_value), fmt::format("serve --blade config={}", long_value),
+        fmt::format("simulate --config '{}' --load Fy=1 --history sin:{}=1 --dt 1 --strains S.csv", kExample, long_value),
+        fmt::format("simulate --config '{}' --load Fy=1 --history {} --dt 1 --strains S.csv", kExample, long_value)}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args.substr(0, 80) << "\n" << r.err.substr(0, 500);
+    EXPECT_LT(r.err.size(), 700u) << r.err.substr(0, 700);
+    EXPECT_NE(r.err.find("...'"), std::string::npos) << r.err.substr(0, 700);
+  }
+}
+
 TEST_F(Cli, BadLoadTokenIsNamed) {
   Result r = run_expect(fmt::format("simulate --config '{}' --load Fy=-10000,Fx=5 --strains S.csv", kExample), 2);
   EXPECT_NE(r.err.find("beamsense: error: --load: bad token 'Fx=5'"), std::string::npos) << r.err;

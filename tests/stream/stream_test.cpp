@@ -146,6 +146,18 @@ TEST(Endpoint, RejectsBadUrisNamingThem) {
             std::string::npos);
 }
 
+// Pins: a long URI was echoed whole into the message (and every later message about it);
+// it is cut with "..." (quoted_excerpt), the problem still named.
+TEST(Endpoint, LongUrisAreCutInMessages) {
+  const std::string long_host(100000, 'h');
+  for (const std::string& uri : {"tcp://" + long_host, "mbdyn://h:1?" + long_host, "mbdyn://h:" + long_host,
+                                 "replay:x.csv?rate=" + long_host}) {
+    const std::string m = error_message([&] { parse_endpoint(uri); });
+    EXPECT_LT(m.size(), 700u) << m.substr(0, 700);
+    EXPECT_NE(m.find("...'"), std::string::npos) << m.substr(0, 700);
+  }
+}
+
 // ---- UDP format -------------------------------------------------------------------------
 
 TEST(UdpFormat, LayoutIsTheDocumentedLittleEndianOne) {
