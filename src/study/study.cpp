@@ -1,3 +1,4 @@
+#include "beamsense/io/limits.hpp"
 #include "beamsense/study/study.hpp"
 
 #include <algorithm>
@@ -344,6 +345,18 @@ NoiseStudy study_noise(const Config& config, const StudyCase& sc, const std::vec
 
 Config add_sensors_evenly(const Config& config, int added, SensorKind kind) {
   if (added < 1) throw InputError(fmt::format("the number of sensors to add must be >= 1, got {}", added));
+  // The variant's channels are bounded as a config's are (each added sensor also costs a scan
+  // of the gaps: --add 1000000 ran for minutes before this check).
+  const std::size_t per_sensor = kind == SensorKind::rosette ? 2 : 1;
+  std::size_t channels = 0;
+  for (const Station& st : config.layout.stations)
+    for (const Sensor& s : st.sensors) channels += s.kind == SensorKind::rosette ? 2 : 1;
+  const std::size_t added_channels = config.layout.stations.size() * static_cast<std::size_t>(added) * per_sensor;
+  if (channels + added_channels > limits::max_channels)
+    throw InputError(fmt::format("{} sensors added at each of {} stations make {} channels, more than the limit of {}; "
+                                 "expected at most {} channels (docs/file-formats.md \"Limits\")",
+                                 added, config.layout.stations.size(), channels + added_channels, limits::max_channels,
+                                 limits::max_channels));
   const Section& section = *config.section;
   Config variant = config;
   variant.channels.clear();  // the config's explicit order does not name the new channels

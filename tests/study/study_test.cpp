@@ -121,6 +121,12 @@ TEST(StudySensors, AddedSensorsFillTheLargestGapsOnTheOutline) {
     EXPECT_EQ(st.sensors[3].id, "add1");
   }
   EXPECT_THROW(add_sensors_evenly(config, 0), InputError);
+  // Pins: `study sensors --add 1000000` ran for minutes; the variant's channels are capped as a
+  // config's are. 5 stations x 5 channels + 5 x 997 rosettes x 2 = 9995 <= 10000 < 10005.
+  EXPECT_EQ(add_sensors_evenly(config, 997).layout.stations.front().sensors.size(), 1000u);
+  EXPECT_EQ(error_message([&] { (void)add_sensors_evenly(config, 998); }),
+            "998 sensors added at each of 5 stations make 10005 channels, more than the limit of 10000; expected at "
+            "most 10000 channels (docs/file-formats.md \"Limits\")");
 
   // A rectangle: the new sensors sit on the outline with a unit tangent and the section's g.
   Config rect = config;
