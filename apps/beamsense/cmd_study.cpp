@@ -292,7 +292,7 @@ void add_study(CLI::App& app, Runner& runner) {
       [](CLI::App& sub, StudyOptions& o) {
         strain_model_option(sub, o);
         sub.add_option("--max-modes", o.max_modes, "largest number of modes (default: stations + 1)")
-            ->check(CLI::PositiveNumber);
+            ->check(CLI::Range(1, limits::max_modes_per_direction));
       },
       "small load case 2 (Fy=-10000,Fz=-10000,Mt=1000)", run_modes);
   add_study(

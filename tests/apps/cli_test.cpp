@@ -726,6 +726,9 @@ TEST_F(Cli, ModeAndElementCountsAreCappedJustUnderAndJustOver) {
                    std::string_view(study) == "stations" ? 0 : 2);
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
   }
+  r = run(fmt::format("study modes --config '{}' --out st --max-modes {}", kExample, max_modes + 1));
+  EXPECT_GE(r.status, 100) << r.err;
+  EXPECT_NE(r.err.find("--max-modes"), std::string::npos) << r.err;
   r = run(fmt::format("fe modes --config '{}' --count {}", kExample, 3 * max_modes + 1));
   EXPECT_GE(r.status, 100) << r.err;
   EXPECT_NE(r.err.find("--count"), std::string::npos) << r.err;
