@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# scripts/fuzz.sh [--seconds N] [--runs N] [--only NAME[,NAME...]] [--no-build]
+# scripts/fuzz.sh [--seconds N] [--runs N] [--max-len N] [--only NAME[,NAME...]] [--no-build]
 # Builds the libFuzzer harnesses (fuzz/, build-fuzz/ with clang, BEAMSENSE_FUZZ=ON) and runs
 # each one in turn on its corpus, then prints per harness the executions, executions/s, the
 # corpus size and the findings (docs/fuzzing.md). --seconds: time per harness (default 60);
-# --runs: inputs per harness instead (libFuzzer -runs). The corpus grows in
+# --runs: inputs per harness instead (libFuzzer -runs); --max-len: the longest input (default
+# 65536, libFuzzer -max_len; smaller is faster for the text parsers). The corpus grows in
 # build-fuzz/fuzz/corpus/<harness>/ (seeded from build-fuzz/fuzz/seeds/<harness>/), findings
 # are written to build-fuzz/fuzz/findings/<harness>-crash-... (reproduce: the harness binary
 # with the file as its argument). Exit status 1 if any harness had a finding.
@@ -11,14 +12,15 @@ set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 . scripts/lib.sh
 
-seconds=60 runs="" only="" build=1
+seconds=60 runs="" only="" build=1 max_len=65536
 while [ $# -gt 0 ]; do
   case $1 in
     --seconds) seconds=$2; shift 2 ;;
     --runs) runs=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
+    --max-len) max_len=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "fuzz.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -43,8 +45,9 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$dir/corpus/$h"
   log=$dir/logs/$h.log
   before=$(ls "$dir/findings" | grep -c "^$h-" || true)
-  echo "== fuzz_$h (${runs:+$runs runs}${runs:-$seconds s})"
-  "$dir/fuzz_$h" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+  if [ -n "$runs" ]; then amount="$runs runs"; else amount="$seconds s"; fi
+  echo "== fuzz_$h ($amount, inputs up to $max_len bytes)"
+  "$dir/fuzz_$h" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
     -artifact_prefix="$dir/findings/$h-" "$dir/corpus/$h" "$dir/seeds/$h" >"$log" 2>&1
   rc=$?
   after=$(ls "$dir/findings" | grep -c "^$h-" || true)
