@@ -644,6 +644,12 @@ struct OutlinePolygon {
 double Section::perimeter() const { return OutlinePolygon(*this).arc.back(); }
 
 SectionPoint Section::at_arc(double s) const {
+  SectionPoint point = surface_at_arc(s);
+  point.g = torsion_coefficient(point.eta, point.zeta, point.t_eta, point.t_zeta);
+  return point;
+}
+
+SectionPoint Section::surface_at_arc(double s) const {
   const OutlinePolygon o(*this);
   const double total = o.arc.back();
   s = std::fmod(std::fmod(s, total) + total, total);
@@ -652,9 +658,7 @@ SectionPoint Section::at_arc(double s) const {
   const Eigen::Vector2d d = o.segment(i);
   const Eigen::Vector2d x = o.p[i] + (s - o.arc[i]) / (o.arc[i + 1] - o.arc[i]) * d;
   const Eigen::Vector2d t = d.normalized();
-  SectionPoint point{x.x(), x.y(), t.x(), t.y(), 0.0};
-  point.g = torsion_coefficient(point.eta, point.zeta, point.t_eta, point.t_zeta);
-  return point;
+  return SectionPoint{x.x(), x.y(), t.x(), t.y(), 0.0};
 }
 
 double Section::arc_position(double eta, double zeta) const {
@@ -675,10 +679,12 @@ double Section::arc_position(double eta, double zeta) const {
 
 double CircleSection::perimeter() const { return std::numbers::pi * diameter_; }
 
-SectionPoint CircleSection::at_arc(double s) const {
+SectionPoint CircleSection::surface_at_arc(double s) const {
   const double total = perimeter();
   s = std::fmod(std::fmod(s, total) + total, total);
-  return at_angle(s / (0.5 * diameter_));
+  SectionPoint p = at_angle(s / (0.5 * diameter_));
+  p.g = 0.0;
+  return p;
 }
 
 double CircleSection::arc_position(double eta, double zeta) const {
@@ -686,5 +692,197 @@ double CircleSection::arc_position(double eta, double zeta) const {
   if (a < 0) a += 2 * std::numbers::pi;
   return a * 0.5 * diameter_;
 }
+
+// ---- hollow circle ------------------------------------------------------------------------
+
+HollowCircleSection::HollowCircleSection(double outer_diameter, double inner_diameter)
+    : outer_(outer_diameter), inner_(inner_diameter) {
+  require_positive(outer_diameter, "hollow circle outer diameter", "m");
+  require_positive(inner_diameter, "hollow circle inner diameter", "m");
+  if (!(inner_diameter < outer_diameter)) {
+    throw InputError(fmt::format("hollow circle inner diameter = {} m: expected less than the outer diameter {} m",
+                                 inner_diameter, outer_diameter));
+  }
+}
+
+SectionProperties HollowCircleSection::properties(double poisson_ratio) const {
+  require_poisson(poisson_ratio);
+  const double D2 = outer_ * outer_, d2 = inner_ * inner_;
+  SectionProperties p;
+  p.area = kPi * (D2 - d2) / 4.0;
+  p.second_moment_eta = p.second_moment_zeta = kPi * (D2 * D2 - d2 * d2) / 64.0;
+  p.torsion_constant = kPi * (D2 * D2 - d2 * d2) / 32.0;  // polar moment: no warping
+  // Cowper (1966), hollow circle, m = d/D (m = 0: the solid circle's value).
+  const double m2 = d2 / D2, nu = poisson_ratio, f = (1.0 + m2) * (1.0 + m2);
+  p.shear_coefficient_eta = p.shear_coefficient_zeta =
+      6.0 * (1.0 + nu) * f / ((7.0 + 6.0 * nu) * f + (20.0 + 12.0 * nu) * m2);
+  return p;
+}
+
+double HollowCircleSection::torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const {
+  const double r = std::hypot(eta, zeta);
+  if (!(r <= 0.5 * outer_ * (1.0 + 1e-6) && r >= 0.5 * inner_ * (1.0 - 1e-6))) {
+    throw InputError(fmt::format("point (eta, zeta) = ({}, {}) m lies outside the wall of the tube {} x {} m "
+                                 "(outer x inner diameter)",
+                                 eta, zeta, outer_, inner_));
+  }
+  return eta * t_zeta - zeta * t_eta;  // no warping, as the solid circle
+}
+
+std::vector<std::pair<double, double>> HollowCircleSection::outline(int count) const {
+  return CircleSection(outer_).outline(count);
+}
+
+double HollowCircleSection::perimeter() const { return kPi * outer_; }
+
+SectionPoint HollowCircleSection::surface_at_arc(double s) const {
+  const double total = perimeter();
+  s = std::fmod(std::fmod(s, total) + total, total);
+  SectionPoint p = at_angle(s / (0.5 * outer_));
+  p.g = 0.0;
+  return p;
+}
+
+double HollowCircleSection::arc_position(double eta, double zeta) const {
+  return CircleSection(outer_).arc_position(eta, zeta);
+}
+
+SectionPoint HollowCircleSection::at_angle(double angle_rad, Wall wall) const {
+  if (!std::isfinite(angle_rad)) {
+    throw InputError(fmt::format("hollow circle sensor angle = {} rad: expected a finite angle", angle_rad));
+  }
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  if (wall == Wall::outer) return surface_point(*this, 0.5 * outer_ * c, 0.5 * outer_ * s, c, s);
+  return surface_point(*this, 0.5 * inner_ * c, 0.5 * inner_ * s, -c, -s);  // normal toward the axis
+}
+
+// ---- box ------------------------------------------------------------------------------------
+
+BoxSection::BoxSection(double width, double height, double side_wall, double flange_wall)
+    : width_(width), height_(height), side_wall_(side_wall), flange_wall_(flange_wall) {
+  require_positive(width, "box width", "m");
+  require_positive(height, "box height", "m");
+  require_positive(side_wall, "box side wall", "m");
+  require_positive(flange_wall, "box flange wall", "m");
+  if (!(2.0 * side_wall < width)) {
+    throw InputError(fmt::format("box side wall = {} m: expected less than half the width {} m", side_wall, width));
+  }
+  if (!(2.0 * flange_wall < height)) {
+    throw InputError(
+        fmt::format("box flange wall = {} m: expected less than half the height {} m", flange_wall, height));
+  }
+}
+
+namespace {
+/// Bredt's thin-walled quantities of a box: enclosed mid-line area and J = 4 A_m^2 / sum(s/t).
+struct BoxBredt {
+  double enclosed, J;
+};
+BoxBredt box_bredt(double W, double H, double ts, double tf) {
+  const double a = W - ts, b = H - tf;  // mid-line sides
+  const double enclosed = a * b;
+  return {enclosed, 4.0 * enclosed * enclosed / (2.0 * b / ts + 2.0 * a / tf)};
+}
+}  // namespace
+
+SectionProperties BoxSection::properties(double poisson_ratio) const {
+  require_poisson(poisson_ratio);
+  const double W = width_, H = height_, w = W - 2.0 * side_wall_, h = H - 2.0 * flange_wall_;
+  SectionProperties p;
+  p.area = W * H - w * h;
+  p.second_moment_eta = (H * W * W * W - h * w * w * w) / 12.0;
+  p.second_moment_zeta = (W * H * H * H - w * h * h * h) / 12.0;
+  p.torsion_constant = box_bredt(W, H, side_wall_, flange_wall_).J;
+  // Documented estimate: the walls parallel to the force carry the shear (k = their area / A).
+  p.shear_coefficient_zeta = 2.0 * side_wall_ * H / p.area;
+  p.shear_coefficient_eta = 2.0 * flange_wall_ * W / p.area;
+  return p;
+}
+
+double BoxSection::torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const {
+  const double a = 0.5 * width_, b = 0.5 * height_, tol = 1e-6 * std::max(a, b);
+  const double depth_side = a - std::abs(eta), depth_flange = b - std::abs(zeta);  // into the wall
+  const bool inside = depth_side >= -tol && depth_flange >= -tol &&
+                      (depth_side <= side_wall_ + tol || depth_flange <= flange_wall_ + tol);
+  if (!inside) {
+    throw InputError(fmt::format("point (eta, zeta) = ({}, {}) m lies outside the walls of the {} x {} m box", eta,
+                                 zeta, width_, height_));
+  }
+  const BoxBredt bredt = box_bredt(width_, height_, side_wall_, flange_wall_);
+  // The wall the point is in (at a corner: the one it is relatively less deep in), and the
+  // direction of the counter-clockwise shear flow along it.
+  const bool side = depth_side / side_wall_ <= depth_flange / flange_wall_;
+  double dir_eta = 0.0, dir_zeta = 0.0;
+  if (side)
+    dir_zeta = eta > 0.0 ? 1.0 : -1.0;
+  else
+    dir_eta = zeta > 0.0 ? -1.0 : 1.0;
+  const double t = side ? side_wall_ : flange_wall_;
+  return bredt.J / (2.0 * bredt.enclosed * t) * (dir_eta * t_eta + dir_zeta * t_zeta);
+}
+
+std::vector<std::pair<double, double>> BoxSection::outline(int count) const {
+  return RectangleSection(width_, height_).outline(count);
+}
+
+SectionPoint BoxSection::on_side(Side side, double offset) const {
+  SectionPoint p = RectangleSection(width_, height_).on_side(side, offset);  // checks the offset
+  p.g = torsion_coefficient(p.eta, p.zeta, p.t_eta, p.t_zeta);
+  return p;
+}
+
+// ---- polygon --------------------------------------------------------------------------------
+
+namespace {
+double signed_area(const PolygonSection::Loop& loop) {
+  double twice = 0.0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const auto [x0, y0] = loop[i];
+    const auto [x1, y1] = loop[(i + 1) % loop.size()];
+    twice += x0 * y1 - x1 * y0;
+  }
+  return 0.5 * twice;
+}
+
+void check_loop(PolygonSection::Loop& loop, const std::string& what, bool counter_clockwise) {
+  if (loop.size() < 3) {
+    throw InputError(fmt::format("polygon section {}: {} vertices: expected at least 3", what, loop.size()));
+  }
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    if (!(std::isfinite(loop[i].first) && std::isfinite(loop[i].second))) {
+      throw InputError(fmt::format("polygon section {}: vertex {} = ({}, {}): expected finite coordinates in m",
+                                   what, i + 1, loop[i].first, loop[i].second));
+    }
+  }
+  const double a = signed_area(loop);
+  if (!(a != 0.0)) throw InputError(fmt::format("polygon section {}: zero area: expected a closed polygon", what));
+  if ((a > 0.0) != counter_clockwise) std::reverse(loop.begin(), loop.end());
+}
+}  // namespace
+
+PolygonSection::PolygonSection(Loop outer, std::vector<Loop> holes) : outer_(std::move(outer)), holes_(std::move(holes)) {
+  check_loop(outer_, "outer boundary", true);
+  for (std::size_t k = 0; k < holes_.size(); ++k) check_loop(holes_[k], fmt::format("hole {}", k + 1), false);
+}
+
+double PolygonSection::area() const {
+  double a = signed_area(outer_);
+  for (const Loop& h : holes_) a += signed_area(h);  // clockwise: negative
+  return a;
+}
+
+SectionProperties PolygonSection::properties(double) const {
+  throw InputError(
+      "polygon section: no closed-form torsion constant or shear coefficients: analyse the section "
+      "(beamsense::section AnalysedSection; a config does so unless coefficients: closed_form)");
+}
+
+double PolygonSection::torsion_coefficient(double, double, double, double) const {
+  throw InputError(
+      "polygon section: no closed-form torsion coefficient g: analyse the section "
+      "(beamsense::section AnalysedSection; a config does so unless coefficients: closed_form)");
+}
+
+std::vector<std::pair<double, double>> PolygonSection::outline(int) const { return outer_; }
 
 }  // namespace beamsense

@@ -256,7 +256,7 @@ namespace {
 // whose outline is smooth can reuse mesh_smooth_outline, as NACA does).
 
 MeshSpec rectangle_preset(const Section& section, int level) {
-  const auto& rect = static_cast<const RectangleSection&>(section);
+  const auto& rect = static_cast<const RectangleSection&>(section.geometry());
   MeshSpec spec;
   // Elements about square in the section; the thin direction gets 2, 2, 3.
   const int thin = std::array{2, 2, 3}[level];
@@ -294,15 +294,15 @@ const Mesher& mesher_of(const Section& section) {
   static const Mesher meshers[] = {
       {"rectangle", rectangle_preset,
        [](const Section& s, const MeshSpec& spec, const std::filesystem::path&) {
-         return mesh_rectangle(static_cast<const RectangleSection&>(s), spec);
+         return mesh_rectangle(static_cast<const RectangleSection&>(s.geometry()), spec);
        }},
       {"circle", circle_preset,
        [](const Section& s, const MeshSpec& spec, const std::filesystem::path&) {
-         return mesh_circle(static_cast<const CircleSection&>(s), spec);
+         return mesh_circle(static_cast<const CircleSection&>(s.geometry()), spec);
        }},
       {"naca", naca_preset,
        [](const Section& s, const MeshSpec& spec, const std::filesystem::path& scratch) {
-         return mesh_naca(static_cast<const NacaSection&>(s), spec, scratch);
+         return mesh_naca(static_cast<const NacaSection&>(s.geometry()), spec, scratch);
        }},
   };
   for (const Mesher& m : meshers)

@@ -183,10 +183,13 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
   const std::string expected = fmt::format("a sensor {{id, kind, {}}} or {{id, kind, eta, zeta, tangent}} on a {} section",
                                            own.placement_form, own.name);
   v.check_keys(allowed, expected, [&](const std::string& key) {
+    std::vector<std::string_view> users;  // the section types the key places a sensor on
     for (const SectionType& other : section_types())
       if (std::find(other.placement_keys.begin(), other.placement_keys.end(), key) != other.placement_keys.end())
-        return fmt::format("'{}' places a sensor on a {} section, not on a {} section", quoted_excerpt(key), other.name, own.name);
-    return std::string();
+        users.push_back(other.name);
+    if (users.empty()) return std::string();
+    return fmt::format("'{}' places a sensor on a {} section, not on a {} section", quoted_excerpt(key),
+                       fmt::join(users, " or "), own.name);
   });
 
   Sensor sensor;
@@ -233,7 +236,8 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
   }
   if (v.has("g")) {
     p.g = v.get("g").number("the torsion coefficient in m (shear strain per unit twist rate)");
-  } else if (overridden) {
+  } else if (overridden || &section.geometry() != &section) {
+    // A moved point, or a section whose g is not its geometry's (the analysis): the section's g.
     p.g = v.located("a sensor position on the section",
                     [&] { return section.torsion_coefficient(p.eta, p.zeta, p.t_eta, p.t_zeta); });
   }
@@ -451,8 +455,10 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   Config c;
   c.source = source;
   c.beam = parse_beam(top.require("beam", "a map {length: L, twist: ...}"));
-  c.section = parse_section(top.require("section", "a map {type: circle|rectangle|naca, ...}"));
+  // The material first: its Poisson ratio enters the section analysis (0.3 without one).
   if (top.has("material")) c.material = parse_material(top.get("material"));
+  c.section = parse_section(top.require("section", "a map {type: circle|rectangle|naca|hollow_circle|box|polygon, ...}"),
+                            c.material ? c.material->poisson_ratio() : 0.3);
   if (top.has("rotor")) c.rotor = parse_rotor(top.get("rotor"));
   if (top.has("blade_properties"))
     c.blade_properties = parse_blade_properties(top.get("blade_properties"), c.beam.length);

@@ -32,7 +32,9 @@ struct SectionType {
 const std::vector<SectionType>& section_types();
 /// The entry of a section made by one of them. @throws InvariantError for another section
 const SectionType& section_type_of(const Section& section);
-/// `section:` of a config. @throws ConfigError
-std::shared_ptr<const Section> parse_section(const Value& v);
+/// `section:` of a config: the type's section, wrapped in an AnalysedSection (its coefficients
+/// from the section analysis at this Poisson ratio) unless `coefficients: closed_form`.
+/// @throws ConfigError
+std::shared_ptr<const Section> parse_section(const Value& v, double poisson_ratio);
 
 }  // namespace beamsense::io_detail

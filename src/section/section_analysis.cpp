@@ -86,16 +86,20 @@ struct SectionAnalysis::Impl {
   Mat2 I_origin = Mat2::Zero(), I_centroid = Mat2::Zero();
   Eigen::VectorXd w_origin;        // warping about the origin, zero mean
   Eigen::VectorXd chi[2];          // flexure stress functions, zero mean
+  Eigen::VectorXd chi_plain[2];    // their parts without Poisson's ratio (the nu = 0 field)
   Vec2 ab[2];                      // (a, b) of the unit shear forces along eta, zeta
   double J = 0.0;
   Vec2 shear_centre = Vec2::Zero(), flexural_centre = Vec2::Zero();
-  Mat2 F = Mat2::Zero();
+  Mat2 F = Mat2::Zero(), F_plain = Mat2::Zero();
   std::vector<Eigen::AlignedBox2d> boxes;
 
-  Vec2 D(int k, const Vec2& x) const {  // Poisson part of the flexure shear strain (times G)
-    const double c = nu / (2 * (1 + nu)), y = x.x() - centroid.x(), z = x.y() - centroid.y();
+  Vec2 D(int k, const Vec2& x) const { return nu / (2 * (1 + nu)) * D_unit(k, x); }
+  // Poisson part of the flexure shear strain (times G) per unit nu/(2(1+nu)): the flexure
+  // problem is linear in that factor, so one solve gives the nu = 0 field too.
+  Vec2 D_unit(int k, const Vec2& x) const {
+    const double y = x.x() - centroid.x(), z = x.y() - centroid.y();
     const double a = ab[k].x(), b = ab[k].y();
-    return c * Vec2(a * (y * y - z * z) / 2 + b * y * z, b * (z * z - y * y) / 2 + a * y * z);
+    return Vec2(a * (y * y - z * z) / 2 + b * y * z, b * (z * z - y * y) / 2 + a * y * z);
   }
 
   void run();
@@ -158,12 +162,13 @@ void SectionAnalysis::Impl::run() {
   // Pass 2: stiffness and right-hand sides.
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(mesh.elements.size() * 36);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
+  // Columns: torsion; flexure along eta, zeta without Poisson; their Poisson parts (unit factor).
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 5);
   Eigen::VectorXd mass = Eigen::VectorXd::Zero(n);
   for (const auto& e : mesh.elements) {
     const auto X = element_nodes(mesh, e);
     Eigen::Matrix<double, 6, 6> Ke = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 3> fe = Eigen::Matrix<double, 6, 3>::Zero();
+    Eigen::Matrix<double, 6, 5> fe = Eigen::Matrix<double, 6, 5>::Zero();
     Vec6 me = Vec6::Zero();
     for (const auto& q : rule()) {
       shape(q.r, q.s, N, dN);
@@ -175,7 +180,8 @@ void SectionAnalysis::Impl::run() {
       fe.col(0) += w * (G.col(0) * x.y() - G.col(1) * x.x());
       for (int k = 0; k < 2; ++k) {
         const double load = ab[k].x() * (x.x() - centroid.x()) + ab[k].y() * (x.y() - centroid.y());
-        fe.col(1 + k) += w * (G * D(k, x) + N * load);
+        fe.col(1 + k) += w * N * load;
+        fe.col(3 + k) += w * G * D_unit(k, x);
       }
       me += w * N;
     }
@@ -200,10 +206,13 @@ void SectionAnalysis::Impl::run() {
     throw InvariantError("section analysis: the stiffness factorisation failed (disconnected mesh?)");
   }
   Eigen::MatrixXd u = solver.solve(b);
-  for (int c = 0; c < 3; ++c) u.col(c).array() -= mass.dot(u.col(c)) / A;  // zero mean
+  for (int c = 0; c < 5; ++c) u.col(c).array() -= mass.dot(u.col(c)) / A;  // zero mean
   w_origin = u.col(0);
-  chi[0] = u.col(1);
-  chi[1] = u.col(2);
+  const double poisson_factor = nu / (2 * (1 + nu));
+  for (int k = 0; k < 2; ++k) {
+    chi_plain[k] = u.col(1 + k);
+    chi[k] = u.col(1 + k) + poisson_factor * u.col(3 + k);
+  }
   // J = Ip - int grad w . grad w dA = Ip - f . w (Galerkin).
   J = I_origin.trace() - rhs.col(0).dot(w_origin);
 
@@ -211,13 +220,17 @@ void SectionAnalysis::Impl::run() {
   Vec2 Sw = Vec2::Zero();
   Vec2 M = Vec2::Zero();
   F.setZero();
+  F_plain.setZero();
   for (const auto& e : mesh.elements) {
     const auto X = element_nodes(mesh, e);
-    Vec6 we, ce[2];
+    Vec6 we, ce[2], pe[2];
     for (int k = 0; k < 6; ++k) {
-      we(k) = w_origin(e[static_cast<std::size_t>(k)]);
-      ce[0](k) = chi[0](e[static_cast<std::size_t>(k)]);
-      ce[1](k) = chi[1](e[static_cast<std::size_t>(k)]);
+      const auto node = e[static_cast<std::size_t>(k)];
+      we(k) = w_origin(node);
+      for (int j = 0; j < 2; ++j) {
+        ce[j](k) = chi[j](node);
+        pe[j](k) = chi_plain[j](node);
+      }
     }
     for (const auto& q : rule()) {
       shape(q.r, q.s, N, dN);
@@ -226,13 +239,17 @@ void SectionAnalysis::Impl::run() {
       const Mat62 G = dN * Jm.inverse();
       const Vec2 x = X * N;
       Sw += w * N.dot(we) * (x - centroid);
-      Vec2 tau[2];
+      Vec2 tau[2], plain[2];
       for (int k = 0; k < 2; ++k) {
         tau[k] = G.transpose() * ce[k] - D(k, x);
+        plain[k] = G.transpose() * pe[k];
         M(k) += w * (x.x() * tau[k].y() - x.y() * tau[k].x());
       }
       for (int i = 0; i < 2; ++i) {
-        for (int j = 0; j < 2; ++j) F(i, j) += w * tau[i].dot(tau[j]);
+        for (int j = 0; j < 2; ++j) {
+          F(i, j) += w * tau[i].dot(tau[j]);
+          F_plain(i, j) += w * plain[i].dot(plain[j]);
+        }
       }
     }
   }
@@ -327,6 +344,11 @@ Eigen::Matrix2d SectionAnalysis::shear_compliance() const { return impl_->F; }
 
 Eigen::Vector2d SectionAnalysis::shear_coefficients() const {
   const Mat2 S = impl_->F.inverse();
+  return Vec2(S(0, 0), S(1, 1)) / impl_->area;
+}
+
+Eigen::Vector2d SectionAnalysis::classical_shear_coefficients() const {
+  const Mat2 S = impl_->F_plain.inverse();
   return Vec2(S(0, 0), S(1, 1)) / impl_->area;
 }
 

@@ -16,6 +16,7 @@
 #include "beamsense/core/error.hpp"
 #include "beamsense/io/limits.hpp"
 #include "beamsense/io/modes_file.hpp"
+#include "beamsense/section/section_analysis.hpp"
 #include "error_message.hpp"
 
 namespace beamsense {
@@ -109,7 +110,7 @@ TEST(ConfigExamples, CircularBeamResolvesTheThesisLayout) {
   EXPECT_EQ(c.beam.length, 0.91);
   EXPECT_EQ(c.beam.twist.theta(0.5), 0.0);
   ASSERT_EQ(c.section->type(), "circle");
-  EXPECT_EQ(static_cast<const CircleSection&>(*c.section).diameter(), 0.0725);
+  EXPECT_EQ(static_cast<const CircleSection&>(c.section->geometry()).diameter(), 0.0725);
   ASSERT_TRUE(c.material.has_value());
   EXPECT_EQ(c.material->E, 71.7e9);
   EXPECT_EQ(c.material->G, 26.9e9);
@@ -246,12 +247,12 @@ TEST(ConfigForms, RectangleSensorsBySideAndOffset) {
   yaml = with("{id: sg2, kind: rosette, angle_deg: 210}", "{id: sg2, kind: rosette, side: bottom}", yaml);
   yaml = with("{id: fo1, kind: fbg, angle_deg: 330}", "{id: fo1, kind: fbg, side: right, offset: -0.001}", yaml);
   const Config c = parse_config(yaml);
-  const auto& rect = static_cast<const RectangleSection&>(*c.section);
+  const auto& rect = static_cast<const RectangleSection&>(c.section->geometry());
   const std::vector<Sensor>& s = c.layout.stations[0].sensors;
   const SectionPoint top = rect.on_side(RectangleSection::Side::top, 0.02);
   EXPECT_EQ(s[0].point.eta, top.eta);
   EXPECT_EQ(s[0].point.zeta, 0.005);
-  EXPECT_EQ(s[0].point.g, top.g);
+  EXPECT_NEAR(s[0].point.g / top.g, 1.0, 1e-4);  // the FE g against the Saint-Venant series
   EXPECT_EQ(s[1].point.zeta, -0.005);
   EXPECT_EQ(s[1].point.eta, rect.on_side(RectangleSection::Side::bottom, 0.0).eta);
   EXPECT_EQ(s[2].point.eta, 0.05);
@@ -268,7 +269,7 @@ TEST(ConfigForms, NacaSensorsByChordFractionAndSurface) {
   yaml = with("{id: fo1, kind: fbg, angle_deg: 330}", "{id: fo1, kind: fbg, chord_fraction: 0.7, surface: upper}",
               yaml);
   const Config c = parse_config(yaml);
-  const auto& naca = static_cast<const NacaSection&>(*c.section);
+  const auto& naca = static_cast<const NacaSection&>(c.section->geometry());
   EXPECT_EQ(naca.code(), "23012");
   EXPECT_EQ(naca.chord(), 0.2);
   EXPECT_EQ(naca.elastic_axis(), 0.3);
@@ -277,11 +278,158 @@ TEST(ConfigForms, NacaSensorsByChordFractionAndSurface) {
   EXPECT_EQ(p.eta, upper.eta);
   EXPECT_EQ(p.zeta, upper.zeta);
   EXPECT_EQ(p.t_eta, upper.t_eta);
-  EXPECT_EQ(p.g, upper.g);
+  // g from the section analysis (the default), not the thin-section estimate, which is a few
+  // per cent above it at x/c = 0.3 (docs/section.md: 2.7 % for the 0012).
+  const auto& analysed = dynamic_cast<const AnalysedSection&>(*c.section);
+  EXPECT_EQ(p.g, analysed.analysis().surface_coefficients(p, 1.0).g);
+  EXPECT_GT(upper.g, p.g);
+  EXPECT_LT(upper.g, 1.06 * p.g);
   EXPECT_LT(c.layout.stations[0].sensors[1].point.zeta, 0.0);
   // An unquoted code keeps its leading zeros.
   const Config symmetric = parse_config(with("code: \"23012\"", "code: 0012", yaml));
-  EXPECT_EQ(static_cast<const NacaSection&>(*symmetric.section).code(), "0012");
+  EXPECT_EQ(static_cast<const NacaSection&>(symmetric.section->geometry()).code(), "0012");
+}
+
+// ---- section types and their coefficients ----------------------------------------------------
+
+/// kBase with the circle replaced by `section` (its lines, two-space indented) and the three
+/// sensors by `sensors` (YAML flow maps, one per line).
+std::string on_section(const std::string& section, const std::vector<std::string>& sensors) {
+  std::string yaml = with("  type: circle\n  diameter: 0.0725\n", section);
+  const char* base[] = {"{id: sg1, kind: rosette, angle_deg: 90}", "{id: sg2, kind: rosette, angle_deg: 210}",
+                        "{id: fo1, kind: fbg, angle_deg: 330}"};
+  for (std::size_t i = 0; i < 3; ++i) yaml = with(base[i], sensors[i], yaml);
+  return yaml;
+}
+
+TEST(ConfigSections, CircleCoefficientsNumericalByDefaultAndClosedFormOnRequest) {
+  const Config numerical = parse_config(kBase);
+  ASSERT_NE(dynamic_cast<const AnalysedSection*>(numerical.section.get()), nullptr);
+  const double d = 0.0725, nu = 71.7 / (2 * 26.9) - 1;
+  // pi d^4 / 32 (Saint-Venant, no warping), from the FE to its documented accuracy.
+  EXPECT_NEAR(numerical.section->properties(nu).torsion_constant / (kPi * std::pow(d, 4) / 32), 1.0, 1e-4);
+  const Config closed = parse_config(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  coefficients: closed_form\n"));
+  EXPECT_NE(dynamic_cast<const CircleSection*>(closed.section.get()), nullptr);
+  EXPECT_DOUBLE_EQ(closed.section->properties(nu).torsion_constant, kPi * std::pow(d, 4) / 32);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR(numerical.layout.stations[0].sensors[i].point.g, closed.layout.stations[0].sensors[i].point.g, 1e-12);
+}
+
+TEST(ConfigSections, HollowCircleOuterAndInnerWalls) {
+  const Config c = parse_config(on_section("  type: hollow_circle\n  outer_diameter: 0.1\n  inner_diameter: 0.08\n",
+                                           {"{id: sg1, kind: rosette, angle_deg: 90}",
+                                            "{id: sg2, kind: rosette, angle_deg: 0, wall: inner}",
+                                            "{id: fo1, kind: fbg, eta: 0.04, zeta: 0.0}"}));
+  const auto& s = c.layout.stations[0].sensors;
+  EXPECT_NEAR(s[0].point.zeta, 0.05, 1e-15);
+  EXPECT_NEAR(s[0].point.g, 0.05, 1e-9);   // no warping: g = R on the outer wall
+  EXPECT_NEAR(s[1].point.eta, 0.04, 1e-15);
+  EXPECT_NEAR(s[1].point.t_zeta, -1.0, 1e-15);  // the inner wall's tangent runs clockwise
+  EXPECT_NEAR(s[1].point.g, -0.04, 1e-9);
+  EXPECT_NEAR(s[2].point.t_zeta, -1.0, 1e-15);  // eta, zeta on the inner wall: its tangent
+  EXPECT_NEAR(s[2].point.g, -0.04, 1e-9);
+  const SectionProperties p = c.section->properties(0.3);
+  EXPECT_NEAR(p.torsion_constant / (kPi * (std::pow(0.1, 4) - std::pow(0.08, 4)) / 32), 1.0, 1e-4);
+  EXPECT_NEAR(p.area / (kPi * (0.01 - 0.0064) / 4), 1.0, 1e-4);
+}
+
+TEST(ConfigSections, BoxAgainstBredt) {
+  // 100 x 60 mm outer, 1 mm walls: Bredt's thin-walled J and g hold to O(t/H) (docs/section.md).
+  const std::string box = "  type: box\n  width: 0.1\n  height: 0.06\n  side_wall: 0.001\n  flange_wall: 0.001\n";
+  const std::vector<std::string> sensors{"{id: sg1, kind: rosette, side: top}",
+                                         "{id: sg2, kind: rosette, side: right, offset: 0.01}",
+                                         "{id: fo1, kind: fbg, side: bottom, offset: -0.02}"};
+  const double a = 0.099, b = 0.059, Am = a * b, J = 4 * Am * Am / (2 * a / 0.001 + 2 * b / 0.001);
+  const Config c = parse_config(on_section(box + "  mesh_size: 0.0005\n", sensors));
+  EXPECT_NEAR(c.section->properties(0.3).torsion_constant / J, 1.0, 0.01);
+  const auto& s = c.layout.stations[0].sensors;
+  EXPECT_NEAR(s[0].point.zeta, 0.03, 1e-15);
+  // At the outer surface the FE g is above Bredt's mean-flow value: the shear varies through
+  // the wall (the tube's exact g = R_m + t/2); measured 3.3 % for these 1 mm walls.
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GT(s[i].point.g / (J / (2 * Am * 0.001)), 1.0) << i;
+    EXPECT_LT(s[i].point.g / (J / (2 * Am * 0.001)), 1.04) << i;
+  }
+  const Config closed = parse_config(on_section(box + "  coefficients: closed_form\n", sensors));
+  EXPECT_DOUBLE_EQ(closed.layout.stations[0].sensors[0].point.g, J / (2 * Am * 0.001));
+  EXPECT_DOUBLE_EQ(closed.section->properties(0.3).torsion_constant, J);
+}
+
+TEST(ConfigSections, PolygonSquareAgainstSaintVenantAndTheRectangleSeries) {
+  // A 20 mm square as a polygon, first vertex at the bottom-right corner; sensors by arc length.
+  const std::string square =
+      "  type: polygon\n  points: [[0.01, -0.01], [0.01, 0.01], [-0.01, 0.01], [-0.01, -0.01]]\n"
+      "  mesh_size: 0.001\n";
+  const Config c = parse_config(on_section(square, {"{id: sg1, kind: rosette, arc: 0.01}",
+                                                    "{id: sg2, kind: rosette, arc: 0.035}",
+                                                    "{id: fo1, kind: fbg, arc: 0.07}"}));
+  const double side = 0.02;
+  // Saint-Venant's square: J = 0.140577 a^4 (Timoshenko & Goodier, sec. 109, k1 of b/a = 1).
+  EXPECT_NEAR(c.section->properties(0.3).torsion_constant / (0.140577 * std::pow(side, 4)), 1.0, 0.005);
+  const auto& s = c.layout.stations[0].sensors;
+  EXPECT_NEAR(s[0].point.eta, 0.01, 1e-15);  // the middle of the first edge, going up
+  EXPECT_NEAR(s[0].point.zeta, 0.0, 1e-15);
+  EXPECT_NEAR(s[0].point.t_zeta, 1.0, 1e-15);
+  EXPECT_NEAR(s[1].point.eta, -0.005, 1e-15);  // 5 mm along the top edge, going left
+  EXPECT_NEAR(s[1].point.t_eta, -1.0, 1e-15);
+  const RectangleSection series(side, side);
+  for (const Sensor& sensor : s) {
+    const SectionPoint& p = sensor.point;
+    EXPECT_NEAR(p.g / series.torsion_coefficient(p.eta, p.zeta, p.t_eta, p.t_zeta), 1.0, 0.01) << sensor.id;
+  }
+}
+
+TEST(ConfigSections, PolygonWithAHoleMatchesTheTube) {
+  // A 64-gon tube: the hole turns the torsion to the thin-walled value, far from the solid one.
+  std::string outer, inner;
+  for (int i = 0; i < 64; ++i) {
+    const double a = 2 * kPi * i / 64;
+    outer += fmt::format("{}[{}, {}]", i ? ", " : "", 0.05 * std::cos(a), 0.05 * std::sin(a));
+    inner += fmt::format("{}[{}, {}]", i ? ", " : "", 0.04 * std::cos(a), 0.04 * std::sin(a));
+  }
+  const Config c = parse_config(on_section(fmt::format("  type: polygon\n  points: [{}]\n  holes: [[{}]]\n", outer, inner),
+                                           {"{id: sg1, kind: rosette, arc: 0.0}", "{id: sg2, kind: rosette, arc: 0.1}",
+                                            "{id: fo1, kind: fbg, arc: 0.2}"}));
+  const HollowCircleSection tube(0.1, 0.08);
+  // The inscribed polygons lose cos^4-like area: 64 sides, about 0.3 % in J.
+  EXPECT_NEAR(c.section->properties(0.3).torsion_constant / tube.properties(0.3).torsion_constant, 1.0, 0.01);
+}
+
+TEST(ConfigSections, Errors) {
+  const std::string square = "  type: polygon\n  points: [[0.01, -0.01], [0.01, 0.01], [-0.01, 0.01], [-0.01, -0.01]]\n";
+  const std::vector<std::string> by_arc{"{id: sg1, kind: rosette, arc: 0.01}", "{id: sg2, kind: rosette, arc: 0.035}",
+                                        "{id: fo1, kind: fbg, arc: 0.07}"};
+  EXPECT_EQ(error_of(on_section(square + "  coefficients: closed_form\n", by_arc)),
+            "test.yaml:7: section.coefficients: a polygon has no closed-form torsion constant or g; expected "
+            "coefficients: numerical (the default) for a polygon");
+  EXPECT_EQ(error_of(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  coefficients: exact\n")),
+            "test.yaml:7: section.coefficients: unknown coefficients 'exact'; expected numerical or closed_form");
+  EXPECT_EQ(error_of(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  coefficients: closed_form\n  mesh_size: 0.001\n")),
+            "test.yaml:8: section.mesh_size: given with coefficients: closed_form; expected mesh_size only with "
+            "coefficients: numerical");
+  EXPECT_EQ(error_of(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  mesh_size: -1\n")),
+            "test.yaml:7: section.mesh_size: -1 is out of range; expected the target element size of the section "
+            "analysis in m (a number > 0)");
+  const std::string bow_tie = "  type: polygon\n  points: [[0.01, -0.01], [-0.01, 0.01], [0.01, 0.01], [-0.005, -0.01]]\n";
+  const std::string crossed = error_of(on_section(bow_tie, by_arc));
+  EXPECT_EQ(crossed.rfind("test.yaml:4: section: ", 0), 0u) << crossed;
+  EXPECT_NE(crossed.find("intersect"), std::string::npos) << crossed;
+  EXPECT_EQ(error_of(on_section("  type: polygon\n  points: [[0.01, -0.01], [0.01, 0.01]]\n", by_arc)),
+            "test.yaml:6: section.points: the list has 2 entries; expected a list of at least 3 vertices [eta, "
+            "zeta] in m");
+  EXPECT_EQ(error_of(on_section("  type: polygon\n  points: [[0.01, -0.01], [0.01, 0.01], [0.0, 1, 2]]\n", by_arc)),
+            "test.yaml:6: section.points[2]: 3 numbers; expected a vertex [eta, zeta] in m (two numbers)");
+  EXPECT_EQ(error_of(on_section("  type: hollow_circle\n  outer_diameter: 0.1\n  inner_diameter: 0.1\n",
+                                {"{id: sg1, kind: rosette, angle_deg: 90}", "{id: sg2, kind: rosette, angle_deg: 0}",
+                                 "{id: fo1, kind: fbg, angle_deg: 3}"})),
+            "test.yaml:7: section.inner_diameter: hollow circle inner diameter = 0.1 m: expected less than the "
+            "outer diameter 0.1 m");
+  EXPECT_EQ(error_of(on_section(square, {"{id: sg1, kind: rosette, angle_deg: 90}", "{id: sg2, kind: rosette, arc: 0.035}",
+                                         "{id: fo1, kind: fbg, arc: 0.07}"})),
+            "test.yaml:10: sensors[0].angle_deg: 'angle_deg' places a sensor on a circle or hollow_circle section, "
+            "not on a polygon "
+            "section; expected a sensor {id, kind, arc (m along the outer boundary from its first vertex, "
+            "counter-clockwise)} or {id, kind, eta, zeta, tangent} on a polygon section");
 }
 
 TEST(ConfigForms, ChannelsInAnotherOrder) {
@@ -314,7 +462,8 @@ TEST(ConfigErrors, NonNumericValue) {
 
 TEST(ConfigErrors, UnknownSectionType) {
   EXPECT_EQ(error_of(with("type: circle", "type: ellipse")),
-            "test.yaml:5: section.type: unknown section type 'ellipse'; expected circle, rectangle or naca");
+            "test.yaml:5: section.type: unknown section type 'ellipse'; expected circle, rectangle, naca, "
+            "hollow_circle, box or polygon");
 }
 
 TEST(ConfigErrors, MissingDiameter) {
@@ -324,7 +473,8 @@ TEST(ConfigErrors, MissingDiameter) {
 
 TEST(ConfigErrors, KeyOfAnotherSectionType) {
   EXPECT_EQ(error_of(with("diameter: 0.0725", "width: 0.0725")),
-            "test.yaml:6: section.width: unknown key 'width'; expected one of type or diameter");
+            "test.yaml:6: section.width: unknown key 'width'; expected one of type, diameter, coefficients "
+            "or mesh_size");
 }
 
 TEST(ConfigErrors, TwistAsAList) {
@@ -388,7 +538,7 @@ TEST(ConfigErrors, SensorIdWithAnUnderscore) {
 TEST(ConfigErrors, PlacementKeyOfAnotherSectionType) {
   EXPECT_EQ(
       error_of(on_rectangle("{id: sg1, kind: rosette, angle_deg: 90}")),
-      "test.yaml:11: sensors[0].angle_deg: 'angle_deg' places a sensor on a circle section, not on a rectangle "
+      "test.yaml:11: sensors[0].angle_deg: 'angle_deg' places a sensor on a circle or hollow_circle section, not on a rectangle "
       "section; expected a sensor {id, kind, side (top|bottom|left|right) and offset (m from the side's "
       "middle)} or {id, kind, eta, zeta, tangent} on a rectangle section");
 }

@@ -131,7 +131,7 @@ TEST(StudySensors, AddedSensorsFillTheLargestGapsOnTheOutline) {
   // A rectangle: the new sensors sit on the outline with a unit tangent and the section's g.
   Config rect = config;
   rect.section = std::make_shared<RectangleSection>(0.05, 0.01);
-  const RectangleSection& r = static_cast<const RectangleSection&>(*rect.section);
+  const RectangleSection& r = static_cast<const RectangleSection&>(rect.section->geometry());
   for (Station& st : rect.layout.stations)
     st.sensors = {{"a", SensorKind::rosette, r.on_side(RectangleSection::Side::top, 0.0)},
                   {"b", SensorKind::rosette, r.on_side(RectangleSection::Side::bottom, 0.01)},

@@ -46,8 +46,13 @@ struct SectionProperties {
 class Section {
  public:
   virtual ~Section() = default;
-  /// "circle", "rectangle" or "naca".
+  /// The config's name of the type: "circle", "rectangle", "naca", "hollow_circle", "box" or
+  /// "polygon".
   virtual std::string_view type() const = 0;
+  /// The section that defines the shape and the sensor placement: this one, or, for a section
+  /// whose coefficients come from elsewhere (the section layer's `AnalysedSection`), the one it
+  /// wraps. Code that needs the concrete type casts `geometry()`, never the section itself.
+  virtual const Section& geometry() const { return *this; }
   /// Properties about the elastic axis (Poisson ratio nu enters the shear coefficients).
   virtual SectionProperties properties(double poisson_ratio) const = 0;
   /// Torsion coefficient g at a point (eta, zeta) for shear along the unit tangent
@@ -60,8 +65,11 @@ class Section {
   /// [m] length of the outline (default: of the polygon of outline(2000)).
   virtual double perimeter() const;
   /// The surface point at arc length s [m] from the outline's first point, counter-clockwise
-  /// (s wraps around), with its tangent and g (default: on the polygon of outline(2000)).
-  virtual SectionPoint at_arc(double s) const;
+  /// (s wraps around), with its tangent and g: surface_at_arc(s) with torsion_coefficient's g.
+  SectionPoint at_arc(double s) const;
+  /// The position and tangent of that point, g left 0 (default: on the polygon of
+  /// outline(2000); the circles' are exact).
+  virtual SectionPoint surface_at_arc(double s) const;
   /// [m] arc length of the outline point nearest to (eta, zeta).
   virtual double arc_position(double eta, double zeta) const;
 };
@@ -76,7 +84,7 @@ class CircleSection final : public Section {
   double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
   std::vector<std::pair<double, double>> outline(int count) const override;
   double perimeter() const override;  ///< pi d, exactly
-  SectionPoint at_arc(double s) const override;
+  SectionPoint surface_at_arc(double s) const override;
   double arc_position(double eta, double zeta) const override;
   /// Surface point at angle a [rad] from +eta toward +zeta.
   SectionPoint at_angle(double angle_rad) const;
@@ -142,6 +150,90 @@ class NacaSection final : public Section {
 };
 inline constexpr EnumNameTable<NacaSection::Surface, 2> kNacaSurfaceNames{
     {{NacaSection::Surface::upper, "upper"}, {NacaSection::Surface::lower, "lower"}}};
+
+/// Tube centred on the elastic axis: outer diameter D, inner diameter d < D. Saint-Venant: no
+/// warping, g = eta t_zeta - zeta t_eta (outer surface: R; inner surface, whose tangent runs
+/// clockwise: -r). outline() and the arc length are those of the outer circle.
+class HollowCircleSection final : public Section {
+ public:
+  enum class Wall { outer, inner };
+  /// @throws InputError unless 0 < inner_diameter < outer_diameter (both finite)
+  HollowCircleSection(double outer_diameter, double inner_diameter);
+  std::string_view type() const override { return "hollow_circle"; }
+  /// Exact area, moments and J = pi (D^4 - d^4)/32; Cowper's (1966) shear coefficient of a tube.
+  SectionProperties properties(double poisson_ratio) const override;
+  /// @throws InputError for a point outside the wall
+  double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
+  std::vector<std::pair<double, double>> outline(int count) const override;
+  double perimeter() const override;  ///< pi D
+  SectionPoint surface_at_arc(double s) const override;
+  double arc_position(double eta, double zeta) const override;
+  /// Surface point of a wall at angle a [rad] from +eta toward +zeta.
+  SectionPoint at_angle(double angle_rad, Wall wall = Wall::outer) const;
+  double outer_diameter() const { return outer_; }
+  double inner_diameter() const { return inner_; }
+
+ private:
+  double outer_, inner_;
+};
+inline constexpr EnumNameTable<HollowCircleSection::Wall, 2> kHollowCircleWallNames{
+    {{HollowCircleSection::Wall::outer, "outer"}, {HollowCircleSection::Wall::inner, "inner"}}};
+
+/// Closed rectangular box (a spar) centred on the elastic axis: outer width W along eta, outer
+/// height H along zeta; side walls (at eta = +-W/2) of thickness t_s, flanges (at zeta = +-H/2)
+/// of thickness t_f. Closed forms: exact area and moments; J and g by Bredt's thin-walled
+/// theory (J = 4 A_m^2 / sum(s/t), g = J / (2 A_m t) along the wall's circulation), which is
+/// O(t/H) off at the corners (docs/section.md); the section layer's analysis replaces them.
+class BoxSection final : public Section {
+ public:
+  using Side = RectangleSection::Side;
+  /// @throws InputError unless all sizes are finite, > 0, and 2 t_s < W, 2 t_f < H
+  BoxSection(double width, double height, double side_wall, double flange_wall);
+  std::string_view type() const override { return "box"; }
+  SectionProperties properties(double poisson_ratio) const override;
+  /// @throws InputError for a point outside the walls
+  double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
+  /// The outer rectangle (as RectangleSection::outline).
+  std::vector<std::pair<double, double>> outline(int count) const override;
+  /// Outer surface point on a side, `offset` [m] from the side's middle (as RectangleSection).
+  /// @throws InputError if |offset| exceeds the half side
+  SectionPoint on_side(Side side, double offset) const;
+  double width() const { return width_; }
+  double height() const { return height_; }
+  double side_wall() const { return side_wall_; }
+  double flange_wall() const { return flange_wall_; }
+
+ private:
+  double width_, height_, side_wall_, flange_wall_;
+};
+
+/// A solid closed polygon given by its vertices in the section frame [m] (a real blade section,
+/// say), with optional polygonal holes. The vertices are kept as given, the outer boundary turned
+/// counter-clockwise and every hole clockwise. Area and moments are exact (Green's theorem);
+/// there is no closed form for J or g: properties() and torsion_coefficient() throw, and a
+/// polygon is used through the section layer's `AnalysedSection` (the config does so).
+class PolygonSection final : public Section {
+ public:
+  using Loop = std::vector<std::pair<double, double>>;
+  /// @throws InputError for fewer than 3 vertices, a non-finite coordinate or a zero area
+  /// (self-intersection and holes are checked by the section layer's mesher)
+  explicit PolygonSection(Loop outer, std::vector<Loop> holes = {});
+  std::string_view type() const override { return "polygon"; }
+  /// @throws InputError always: no closed-form torsion constant (use AnalysedSection)
+  SectionProperties properties(double poisson_ratio) const override;
+  /// @throws InputError always: no closed-form torsion coefficient (use AnalysedSection)
+  double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
+  /// The outer vertices, counter-clockwise (`count` is ignored: the polygon is exact).
+  std::vector<std::pair<double, double>> outline(int count) const override;
+  const Loop& outer() const { return outer_; }
+  const std::vector<Loop>& holes() const { return holes_; }
+  /// [m^2] area, and the moments about the origin [m^3, m^4], of the polygon with its holes.
+  double area() const;
+
+ private:
+  Loop outer_;
+  std::vector<Loop> holes_;
+};
 
 /// Built-in twist theta(xi) [rad] about +xi and its rate theta' [rad/m].
 class Twist {

@@ -29,6 +29,14 @@ struct ModeSource {
   int line = 0;
 };
 
+/// Where a config section's properties and torsion coefficients come from (`section.coefficients`).
+enum class SectionCoefficients {
+  numerical,    ///< the cross-section analysis (section layer's AnalysedSection): the default
+  closed_form,  ///< the section type's closed forms and estimates (geometry.hpp); not for polygons
+};
+inline constexpr EnumNameTable<SectionCoefficients, 2> kSectionCoefficientNames{
+    {{SectionCoefficients::numerical, "numerical"}, {SectionCoefficients::closed_form, "closed_form"}}};
+
 /// The config's `rotor:` block (docs/config.md): how the blade is mounted and driven. Plain
 /// data; the rotor layer's RotorState / MultibladeOptions are made from it by the CLI.
 struct RotorConfig {
@@ -56,6 +64,8 @@ struct BladePropertyTable {
 struct Config {
   std::string source;  ///< file the config was read from ("<string>" when parsed from text)
   Beam beam;
+  /// `section:`: an AnalysedSection around the type's section unless `coefficients: closed_form`
+  /// (then the geometry.hpp section itself); `section->geometry()` is the type's section.
   std::shared_ptr<const Section> section;
   std::optional<Material> material;  ///< required by simulate only (and its density by `modes rotating`)
   std::optional<RotorConfig> rotor;  ///< the `rotor:` block

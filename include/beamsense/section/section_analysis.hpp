@@ -12,16 +12,17 @@
 /// acting through the flexural centre (no twist). Engineering shear strains throughout.
 /// Solved with quadratic triangles (section_mesh.hpp) and Eigen's sparse LDLT.
 #include <memory>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
+
+#include "beamsense/core/geometry.hpp"
 
 #include "beamsense/section/section_mesh.hpp"
 
 namespace beamsense {
-
-class Section;             // beamsense/geometry.hpp
-struct SectionPoint;       // beamsense/geometry.hpp
-struct SectionProperties;  // beamsense/geometry.hpp
 
 /// Analysis controls.
 struct SectionAnalysisOptions {
@@ -115,6 +116,10 @@ class SectionAnalysis {
   /// Energy shear coefficients k_eta = (F^-1)_00 / A and k_zeta = (F^-1)_11 / A (Timoshenko k:
   /// A_s = k A; rectangle with nu = 0: 5/6, circle with nu = 0: 6/7).
   Eigen::Vector2d shear_coefficients() const;
+  /// The same for the flexure field without Poisson's ratio (nu = 0, from the same solve): the
+  /// classical Timoshenko coefficients (rectangle 5/6, circle 6/7), which stay near them for wide
+  /// sections where the anticlastic stresses of nu > 0 lower shear_coefficients() a lot.
+  Eigen::Vector2d classical_shear_coefficients() const;
 
   // ---- surface points ------------------------------------------------------------------------
   /// Coefficients at a point (normally on the surface) with unit tangent (t_eta, t_zeta); the
@@ -133,13 +138,44 @@ class SectionAnalysis {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Adapter for the existing sections of geometry.hpp: a CircleSection or RectangleSection
-/// becomes its exact shape, a NacaSection its NacaShape, any other Section the polygon of its
+/// Adapter for the sections of geometry.hpp (through Section::geometry()): a CircleSection,
+/// RectangleSection, HollowCircleSection or BoxSection becomes its exact shape, a NacaSection
+/// its NacaShape, a PolygonSection its polygon with holes, any other Section the polygon of its
 /// outline(outline_points).
 /// @throws InputError if outline_points < 3 or the outline is not a valid polygon
 SectionShape shape_of(const Section& section, int outline_points = 400);
 
 /// Shorthand: SectionAnalysis(shape_of(section), options).
 SectionAnalysis analyse_section(const Section& section, const SectionAnalysisOptions& options = {});
+
+/// A section whose coefficients come from this analysis (issue 9: the default of a config):
+/// its shape, outline and sensor placement are those of `geometry` (any geometry.hpp section),
+/// its properties, torsion constant and torsion coefficients g the finite-element values.
+/// Immutable after construction, so it is shared between threads like any Section.
+class AnalysedSection final : public Section {
+ public:
+  /// Analyses shape_of(*geometry) once.
+  /// @throws InputError for a null geometry or a shape, mesh size or Poisson's ratio the
+  /// analysis refuses
+  AnalysedSection(std::shared_ptr<const Section> geometry, const SectionAnalysisOptions& options = {});
+  std::string_view type() const override { return geometry_->type(); }
+  const Section& geometry() const override { return *geometry_; }
+  /// FE area, moments about the origin, centroid and J; shear coefficients
+  /// classical_shear_coefficients() (the Timoshenko k of the beam; Poisson's ratio, checked to be
+  /// in (-1, 0.5], does not enter them).
+  SectionProperties properties(double poisson_ratio) const override;
+  /// The FE g at the point (surface_coefficients().g).
+  /// @throws InputError if the point is not in the section or the tangent is zero
+  double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
+  std::vector<std::pair<double, double>> outline(int count) const override { return geometry_->outline(count); }
+  double perimeter() const override { return geometry_->perimeter(); }
+  SectionPoint surface_at_arc(double s) const override { return geometry_->surface_at_arc(s); }
+  double arc_position(double eta, double zeta) const override { return geometry_->arc_position(eta, zeta); }
+  const SectionAnalysis& analysis() const { return analysis_; }
+
+ private:
+  std::shared_ptr<const Section> geometry_;
+  SectionAnalysis analysis_;
+};
 
 }  // namespace beamsense
