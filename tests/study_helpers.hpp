@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "beamsense/core/geometry.hpp"
+#include "beamsense/section/section_analysis.hpp"
 #include "beamsense/core/model.hpp"
 #include "beamsense/core/modes.hpp"
 #include "beamsense/simulate/simulate.hpp"
@@ -77,11 +78,18 @@ struct CoreRun {
   }
 };
 
+/// The examples' circle as their config makes it: coefficients from the section analysis
+/// (J within 1e-6 of pi d^4/32, g = R to round-off; docs/section.md).
+inline const Section& example_circle() {
+  static const AnalysedSection circle(std::make_shared<const CircleSection>(kD),
+                                      SectionAnalysisOptions{kAl7075.poisson_ratio(), {}});
+  return circle;
+}
+
 inline CoreRun core_run(const SensorLayout& layout, int modes, TipLoad load, bool allow = false,
                         BeamTheory theory = BeamTheory::euler_bernoulli, std::vector<double> points = {kL}) {
   const Beam beam{kL, {}};
-  const CircleSection circle(kD);
-  const AnalyticalCantilever truth(beam, circle, kAl7075, load, theory);
+  const AnalyticalCantilever truth(beam, example_circle(), kAl7075, load, theory);
   ModelOptions opt;
   opt.kinematics = Kinematics::small_slope;  // as examples/circular-beam.yaml, which the studies read
   opt.allow_underdetermined = allow;

@@ -62,7 +62,19 @@ SectionProperties AnalysedSection::properties(double poisson_ratio) const {
   if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio <= 0.5)) {
     throw InputError("Poisson ratio nu = " + std::to_string(poisson_ratio) + ": expected -1 < nu <= 0.5");
   }
+  // Area, moments and centroid: the geometry's exact integrals (the FE's are exact only on
+  // straight-sided elements, e.g. 1e-6 off for a circle at the default mesh); a polygon has
+  // only the FE's, exact there. J and k: the analysis.
   SectionProperties p = analysis_.properties();
+  if (dynamic_cast<const PolygonSection*>(geometry_.get()) == nullptr) {
+    const SectionProperties exact = geometry_->properties(poisson_ratio);
+    p.area = exact.area;
+    p.second_moment_eta = exact.second_moment_eta;
+    p.second_moment_zeta = exact.second_moment_zeta;
+    p.product_moment = exact.product_moment;
+    p.centroid_eta = exact.centroid_eta;
+    p.centroid_zeta = exact.centroid_zeta;
+  }
   const Eigen::Vector2d k = analysis_.classical_shear_coefficients();
   p.shear_coefficient_eta = k.x();
   p.shear_coefficient_zeta = k.y();

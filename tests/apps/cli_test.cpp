@@ -646,8 +646,11 @@ TEST_F(Cli, ModesRotatingWritesModesAConfigLoadsWithTheSolversFrequencies) {
     const std::vector<double> want = expected.frequencies_hz(direction);
     const std::vector<double> got = set->frequencies_hz();
     ASSERT_EQ(got.size(), static_cast<std::size_t>(set->count())) << beamsense::to_string(direction);
+    // The config's J is the section analysis's, within 1.5e-5 of the series used here
+    // (docs/section.md, 10:1 rectangle at t/8); bending stiffness and mass are exact in both.
+    const double tol = direction == D::torsion ? 2e-5 : 1e-9;
     for (std::size_t i = 0; i < got.size(); ++i)
-      EXPECT_NEAR(got[i], want.at(i), 1e-9 * want.at(i)) << beamsense::to_string(direction) << " " << i;
+      EXPECT_NEAR(got[i], want.at(i), tol * want.at(i)) << beamsense::to_string(direction) << " " << i;
   }
   // The first flap mode's shape: +1 at the tip, 0 at the root.
   Eigen::VectorXd n(3);

@@ -24,7 +24,7 @@ double ours(const CsvTable& t, const std::string& figure, const std::string& wha
 
 double pooled_rms_w(const SensorLayout& layout, int seeds) {
   const CoreRun clean = core_run(layout, 5, kLarge2);
-  const AnalyticalCantilever truth(Beam{kL, {}}, CircleSection(kD), kAl7075, kLarge2);
+  const AnalyticalCantilever truth(Beam{kL, {}}, example_circle(), kAl7075, kLarge2);
   Eigen::VectorXd c0(clean.model.n_channels), ch(clean.model.n_channels);
   truth.strains(clean.model.layout, StrainModel::linear, c0);
   Workspace ws(clean.model);

@@ -154,7 +154,7 @@ TEST(StudySensors, RmsErrorsEqualAnIndependentMonteCarloAndFiveSensorsWin) {
   int q = 0;
   for (const SensorLayout& layout : {three_sensors(), five_sensors()}) {
     const CoreRun clean = core_run(layout, 5, kLarge2);
-    const AnalyticalCantilever truth(Beam{kL, {}}, CircleSection(kD), kAl7075, kLarge2);
+    const AnalyticalCantilever truth(Beam{kL, {}}, example_circle(), kAl7075, kLarge2);
     Eigen::VectorXd c0(clean.model.n_channels), ch(clean.model.n_channels);
     truth.strains(clean.model.layout, StrainModel::linear, c0);
     Workspace ws(clean.model);
@@ -187,7 +187,7 @@ TEST(StudyNoise, StatisticsEqualAnIndependentMonteCarlo) {
   const NoiseStudy study = study_noise(config, StudyCase{kSmall2}, {0.01, 0.03}, spec);
   ASSERT_EQ(study.levels.size(), 2u);
   const CoreRun clean = core_run(three_sensors(), 5, kSmall2);
-  const AnalyticalCantilever truth(Beam{kL, {}}, CircleSection(kD), kAl7075, kSmall2);
+  const AnalyticalCantilever truth(Beam{kL, {}}, example_circle(), kAl7075, kSmall2);
   Eigen::VectorXd c0(clean.model.n_channels), ch(clean.model.n_channels);
   truth.strains(clean.model.layout, StrainModel::linear, c0);
   Workspace ws(clean.model);
@@ -287,7 +287,8 @@ TEST(StudyCli, ModesWritesTheCoreNumbersAndFlagsUnderdeterminedRows) {
     if (modes != 5) continue;
     const int p = seen++;
     EXPECT_NEAR(csv.num(i, "err_w [%]"), 100 * five.err(1, p), 1e-9 * 100 * five.err(1, p));
-    EXPECT_NEAR(csv.num(i, "err_phi [%]"), 100 * five.err(2, p), 1e-9 * 100 * five.err(2, p));
+    // The twist error is itself near round-off here (1e-5 %): allow round-off of phi too.
+    EXPECT_NEAR(csv.num(i, "err_phi [%]"), 100 * five.err(2, p), 1e-9 * 100 * five.err(2, p) + 1e-11);
   }
   EXPECT_EQ(seen, 6);
   fs::remove_all(dir);

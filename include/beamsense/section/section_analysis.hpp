@@ -160,9 +160,10 @@ class AnalysedSection final : public Section {
   AnalysedSection(std::shared_ptr<const Section> geometry, const SectionAnalysisOptions& options = {});
   std::string_view type() const override { return geometry_->type(); }
   const Section& geometry() const override { return *geometry_; }
-  /// FE area, moments about the origin, centroid and J; shear coefficients
-  /// classical_shear_coefficients() (the Timoshenko k of the beam; Poisson's ratio, checked to be
-  /// in (-1, 0.5], does not enter them).
+  /// J from the analysis; shear coefficients classical_shear_coefficients() (the Timoshenko k of
+  /// the beam; Poisson's ratio, checked to be in (-1, 0.5], does not enter them); area, moments
+  /// about the origin and centroid the geometry's exact integrals (a polygon's: the FE's, exact
+  /// on its straight-sided elements).
   SectionProperties properties(double poisson_ratio) const override;
   /// The FE g at the point (surface_coefficients().g).
   /// @throws InputError if the point is not in the section or the tangent is zero
