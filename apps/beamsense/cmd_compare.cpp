@@ -1,10 +1,13 @@
-// beamsense compare: a reconstructed shape CSV against a truth shape CSV, frame by frame,
-// with the per-point relative error |x - x_ref| / |x_ref| of CONVENTIONS.md.
+// beamsense compare: a reconstructed shape CSV against a truth shape CSV, one frame: per point
+// the error of v, w, phi relative to the largest |x_ref| of that quantity along the span, and
+// the per-point relative error |x - x_ref| / |x_ref| of CONVENTIONS.md where the reference is
+// not negligible (near the clamped root x_ref -> 0 and that ratio means nothing).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/core.h>
@@ -36,18 +39,44 @@ void setup(CLI::App& sub, CompareOptions& o) {
 /// Same time or span position, as written by two programs (shortest round-trip numbers).
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); }
 
-/// Relative error [%]; empty when the reference is zero.
-std::optional<double> percent_error(double x, double ref) {
-  if (ref == 0.0) return std::nullopt;
+/// Below this fraction of the span maximum a reference is negligible: the point-wise error
+/// would divide by (almost) nothing, e.g. a root value of 1e-18 m, and is not printed; the
+/// span-relative error still covers the point.
+constexpr double kNegligible = 1e-3;
+
+/// The span maximum of |x_ref| of v, w, phi. NaN references are left out (fmax), so that one
+/// failed truth point does not hide the errors of the others; its own error is still NaN.
+struct SpanMax {
+  double v = 0.0, w = 0.0, phi = 0.0;
+  void add(const ShapeRow& ref) {
+    v = std::fmax(v, std::abs(ref.v));
+    w = std::fmax(w, std::abs(ref.w));
+    phi = std::fmax(phi, std::abs(ref.phi));
+  }
+};
+
+/// Error [%] relative to the span maximum; empty when the quantity is zero along the span,
+/// except at a failed point (NaN), which must show whatever the scale.
+std::optional<double> span_error(double x, double ref, double span_max) {
+  const double gap = std::abs(x - ref);
+  if (std::isnan(gap)) return gap;
+  if (span_max == 0.0) return std::nullopt;
+  return gap / span_max * 100.0;
+}
+
+/// Point-wise relative error [%]; empty where the reference is negligible (or zero).
+std::optional<double> point_error(double x, double ref, double span_max) {
+  if (span_max == 0.0 || !(std::abs(ref) >= kNegligible * span_max)) return std::nullopt;
   return std::abs(x - ref) / std::abs(ref) * 100.0;
 }
 
 std::string format_error(std::optional<double> e) { return e ? fmt::format("{:.4f}", *e) : std::string("-"); }
 
-/// The largest error seen, and where (NaN wins: a failed point must show).
+/// The largest error seen, and where (NaN wins: a failed point must show); the quantities
+/// left out because their reference is zero along the span are named.
 struct Worst {
   std::optional<double> value;
-  std::string where;
+  std::string where, zero;
   void add(std::optional<double> e, const char* what, double xi) {
     if (!e) return;
     const bool larger = !value || (!std::isnan(*value) && (std::isnan(*e) || *e > *value));
@@ -55,8 +84,11 @@ struct Worst {
     value = e;
     where = fmt::format("{} at xi = {} m", what, xi);
   }
+  void zero_reference(const char* what) { zero += fmt::format("{}{}_ref", zero.empty() ? "" : ", ", what); }
   std::string text() const {
-    return value ? fmt::format("{} % ({})", format_error(value), where) : std::string("- (reference is zero)");
+    if (!value) return "- (reference is zero)";
+    if (zero.empty()) return fmt::format("{} % ({})", format_error(value), where);
+    return fmt::format("{} % ({}; {} is zero)", format_error(value), where, zero);
   }
 };
 
@@ -91,35 +123,55 @@ int run(const CompareOptions& o) {
     return o.config.empty() || std::any_of(stations.begin(), stations.end(), [&](double s) { return same(s, xi); });
   };
 
-  fmt::print("frame at time {} s: {} against {}\n", time, o.shape, o.truth);
-  fmt::print("{:>8} {:>13} {:>13} {:>8} {:>13} {:>13} {:>8} {:>13} {:>13} {:>8}\n", "xi [m]", "v [m]", "v_ref [m]",
-             "err %", "w [m]", "w_ref [m]", "err %", "phi [rad]", "phi_ref [rad]", "err %");
-  Worst bending, twist;
-  int compared = 0, summarised = 0;
+  // The span maxima cover every compared point of the frame, stations or not: the scale of
+  // a quantity does not depend on which points the summary counts.
+  std::vector<std::pair<const ShapeRow*, const ShapeRow*>> pairs;
+  SpanMax span;
   for (const ShapeRow* r : frame) {
     const ShapeRow* ref = find_row(truth.rows, time, r->xi);
     if (ref == nullptr) {
       warn(fmt::format("{}: no row at time {} s, xi = {} m; point skipped", o.truth, time, r->xi));
       continue;
     }
-    const auto ev = percent_error(r->v, ref->v), ew = percent_error(r->w, ref->w),
-               ephi = percent_error(r->phi, ref->phi);
-    fmt::print("{:>8.4g} {:>13.6g} {:>13.6g} {:>8} {:>13.6g} {:>13.6g} {:>8} {:>13.6g} {:>13.6g} {:>8}\n", r->xi,
-               r->v, ref->v, format_error(ev), r->w, ref->w, format_error(ew), r->phi, ref->phi, format_error(ephi));
-    ++compared;
+    pairs.emplace_back(r, ref);
+    span.add(*ref);
+  }
+  if (pairs.empty())
+    throw InputError(fmt::format("{}: no row matches the time and span positions of {} at time {} s", o.truth,
+                                 o.shape, time),
+                     o.truth);
+
+  fmt::print("frame at time {} s: {} against {}\n", time, o.shape, o.truth);
+  fmt::print("err % = |x - x_ref| / max over the span of |x_ref| (over the {} compared points: v {:.6g} m, "
+             "w {:.6g} m, phi {:.6g} rad)\n",
+             pairs.size(), span.v, span.w, span.phi);
+  fmt::print("pt %  = |x - x_ref| / |x_ref|, where |x_ref| >= {:g} x that maximum (- elsewhere)\n", kNegligible);
+  fmt::print("{:>8} {:>13} {:>13} {:>8} {:>8} {:>13} {:>13} {:>8} {:>8} {:>13} {:>13} {:>8} {:>8}\n", "xi [m]",
+             "v [m]", "v_ref [m]", "err %", "pt %", "w [m]", "w_ref [m]", "err %", "pt %", "phi [rad]",
+             "phi_ref [rad]", "err %", "pt %");
+  Worst bending, twist;
+  if (span.v == 0.0) bending.zero_reference("v");
+  if (span.w == 0.0) bending.zero_reference("w");
+  if (span.phi == 0.0) twist.zero_reference("phi");
+  int summarised = 0;
+  for (const auto& [r, ref] : pairs) {
+    const auto ev = span_error(r->v, ref->v, span.v), ew = span_error(r->w, ref->w, span.w),
+               ephi = span_error(r->phi, ref->phi, span.phi);
+    fmt::print("{:>8.4g} {:>13.6g} {:>13.6g} {:>8} {:>8} {:>13.6g} {:>13.6g} {:>8} {:>8} {:>13.6g} {:>13.6g} {:>8} "
+               "{:>8}\n",
+               r->xi, r->v, ref->v, format_error(ev), format_error(point_error(r->v, ref->v, span.v)), r->w, ref->w,
+               format_error(ew), format_error(point_error(r->w, ref->w, span.w)), r->phi, ref->phi,
+               format_error(ephi), format_error(point_error(r->phi, ref->phi, span.phi)));
     if (!counted(r->xi)) continue;
     ++summarised;
     bending.add(ev, "v", r->xi);
     bending.add(ew, "w", r->xi);
     twist.add(ephi, "phi", r->xi);
   }
-  if (compared == 0)
-    throw InputError(fmt::format("{}: no row matches the time and span positions of {} at time {} s", o.truth,
-                                 o.shape, time),
-                     o.truth);
   const std::string scope = o.config.empty() ? fmt::format("over the {} compared points", summarised)
                                              : fmt::format("at the {} stations", summarised);
-  fmt::print("largest error {}: bending {}, twist {}\n", scope, bending.text(), twist.text());
+  fmt::print("largest err % (relative to the span maximum) {}: bending {}, twist {}\n", scope, bending.text(),
+             twist.text());
   return exit_ok;
 }
 
@@ -127,8 +179,9 @@ int run(const CompareOptions& o) {
 
 void add_compare(CLI::App& app, Runner& runner) {
   add_command<CompareOptions>(app, runner, "compare",
-                              "Compare a shape CSV with a truth CSV: a table of v, w, phi and their relative "
-                              "errors |x - x_ref| / |x_ref| [%] for one frame, and the largest errors",
+                              "Compare a shape CSV with a truth CSV, one frame: v, w, phi, their errors [%] "
+                              "relative to the span maximum of |x_ref| and point-wise where x_ref is not "
+                              "negligible, and the largest errors",
                               setup, run);
 }
 
