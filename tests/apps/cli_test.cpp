@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -96,6 +97,15 @@ std::vector<std::string> line_starting(const std::string& text, const std::strin
   }
   return {};
 }
+
+/// The word after `word` in `words` (empty when there is none).
+std::string word_after(const std::vector<std::string>& words, const std::string& word) {
+  const auto it = std::find(words.begin(), words.end(), word);
+  return it == words.end() || it + 1 == words.end() ? std::string() : *(it + 1);
+}
+
+/// The cells err % and pt % of `compare`'s table as printed: 4 decimals, "-" when empty.
+std::string cell(std::optional<double> percent) { return percent ? fmt::format("{:.4f}", *percent) : "-"; }
 
 struct Result {
   int status = -1;
@@ -193,14 +203,48 @@ TEST_F(Cli, MainJobLargeLoadCase2BendingWithinThesisFigure) {
   simulate("--load Fz=150000,Fy=150000,Mt=-10000 --strains S.csv --truth T.csv");
   reconstruct("--strains S.csv --out O.csv");
   const Result r = run_expect(fmt::format("compare --shape O.csv --truth T.csv --config '{}'", kExample), 0);
+
+  // The expected numbers, from the CSVs: the span maxima over every point, the tip (beyond
+  // the last station) included; the summary over the stations only.
+  const beamsense::Config config = beamsense::load_config(kExample);
+  const auto truth = beamsense::read_shape_csv(path("T.csv"));
+  const auto shape = beamsense::read_shape_csv(path("O.csv"));
+  ASSERT_EQ(xis(shape), xis(truth));
+  double max_v = 0.0, max_w = 0.0;
+  for (const auto& t : truth.rows) {
+    max_v = std::max(max_v, std::abs(t.v));
+    max_w = std::max(max_w, std::abs(t.w));
+  }
+  // The tip, beyond the last station, sets the scale: a maximum over the stations would not do.
+  ASSERT_GT(max_v, std::abs(truth.rows.at(config.layout.stations.size() - 1).v));
+  double pointwise = 0.0, span_relative = 0.0;
+  for (std::size_t i = 0; i < config.layout.stations.size(); ++i) {
+    const auto& s = shape.rows[i];
+    const auto& t = truth.rows[i];
+    const double pv = std::abs(s.v - t.v) / std::abs(t.v) * 100.0, pw = std::abs(s.w - t.w) / std::abs(t.w) * 100.0;
+    const double ev = std::abs(s.v - t.v) / max_v * 100.0, ew = std::abs(s.w - t.w) / max_w * 100.0;
+    pointwise = std::max({pointwise, pv, pw});
+    span_relative = std::max({span_relative, ev, ew});
+    // xi, v, v_ref, err %, pt %, w, w_ref, err %, pt %, phi, phi_ref, err %, pt %
+    const auto row = line_starting(r.out, fmt::format("{:.4g}", s.xi));
+    ASSERT_EQ(row.size(), 13u) << r.out;
+    EXPECT_NEAR(std::stod(row[3]), ev, 5.1e-5) << "v at xi = " << s.xi;
+    EXPECT_NEAR(std::stod(row[4]), pv, 5.1e-5) << "v at xi = " << s.xi;
+    EXPECT_NEAR(std::stod(row[7]), ew, 5.1e-5) << "w at xi = " << s.xi;
+    EXPECT_NEAR(std::stod(row[8]), pw, 5.1e-5) << "w at xi = " << s.xi;
+  }
+  // The thesis's figure is point-wise: within 2.5 % at the stations, and above 1 % because
+  // the rotation by phi is missing from linear strains (CONVENTIONS.md).
+  EXPECT_GT(pointwise, 1.0);
+  EXPECT_LT(pointwise, 2.5);
+
+  // "largest err % (relative to the span maximum) at the 5 stations: bending X % (w at ...), twist Y % (...)"
   const auto words = line_starting(r.out, "largest");
-  // "largest error at the 5 stations: bending X % (w at xi = 0.54 m), twist Y % (...)"
-  ASSERT_GE(words.size(), 8u) << r.out;
-  EXPECT_EQ(words[4], "5");
-  EXPECT_EQ(words[6], "bending");
-  const double bending = std::stod(words[7]);
-  EXPECT_GT(bending, 1.0);  // the rotation by phi is missing from linear strains (CONVENTIONS.md)
-  EXPECT_LT(bending, 2.5);
+  EXPECT_NE(r.out.find("relative to the span maximum) at the 5 stations: bending "), std::string::npos) << r.out;
+  const std::string bending = word_after(words, "bending");
+  ASSERT_FALSE(bending.empty()) << r.out;
+  EXPECT_NEAR(std::stod(bending), span_relative, 5.1e-5) << r.out;
+  EXPECT_LT(span_relative, pointwise);  // the stations' deflections are below the tip's
 }
 
 TEST_F(Cli, CompareTabulatesRelativeErrorsOfOneFrame) {
@@ -216,27 +260,135 @@ TEST_F(Cli, CompareTabulatesRelativeErrorsOfOneFrame) {
              "0,1,0.0099,-0.0203,0.049\n"
              "1,0.5,0.0044,-0.008,0.01\n"
              "1,1,0.02,-0.04,0.1\n");
+  // Frame 0, span maxima |v_ref| 0.01, |w_ref| 0.02, |phi_ref| 0.05: at 0.5, v is 0.00002 off
+  // (0.2 % of 0.01, 1 % of 0.002), w 0.00002 (0.1 %, 0.5 %), phi 0.001 (2 %, and no
+  // point-wise error against a zero reference).
   const Result first = run_expect("compare --shape shape.csv --truth truth.csv", 0);
+  EXPECT_NE(first.out.find("err % = |x - x_ref| / max over the span of |x_ref| (over the 2 compared points: "
+                           "v 0.01 m, w 0.02 m, phi 0.05 rad)"),
+            std::string::npos)
+      << first.out;
   EXPECT_EQ(line_starting(first.out, "0.5"),
-            (std::vector<std::string>{"0.5", "0.00202", "0.002", "1.0000", "-0.00398", "-0.004", "0.5000", "0.001",
-                                      "0", "-"}))
+            (std::vector<std::string>{"0.5", "0.00202", "0.002", "0.2000", "1.0000", "-0.00398", "-0.004", "0.1000",
+                                      "0.5000", "0.001", "0", "2.0000", "-"}))
       << first.out;
   EXPECT_EQ(line_starting(first.out, "1"),
-            (std::vector<std::string>{"1", "0.0099", "0.01", "1.0000", "-0.0203", "-0.02", "1.5000", "0.049", "0.05",
-                                      "2.0000"}))
+            (std::vector<std::string>{"1", "0.0099", "0.01", "1.0000", "1.0000", "-0.0203", "-0.02", "1.5000",
+                                      "1.5000", "0.049", "0.05", "2.0000", "2.0000"}))
       << first.out;
   EXPECT_EQ(first.out.find("10.0000"), std::string::npos) << "only the first frame: " << first.out;
-  EXPECT_NE(first.out.find("bending 1.5000 % (w at xi = 1 m), twist 2.0000 % (phi at xi = 1 m)"), std::string::npos)
+  // phi is 0.001 off at both points: which one the summary names is a matter of rounding.
+  EXPECT_NE(first.out.find("largest err % (relative to the span maximum) over the 2 compared points: "
+                           "bending 1.5000 % (w at xi = 1 m), twist 2.0000 % (phi at xi = "),
+            std::string::npos)
       << first.out;
 
+  // Frame 1: v at 0.5 is 0.0004 off, 2 % of the span's 0.02 and 10 % of its own 0.004.
   const Result second = run_expect("compare --shape shape.csv --truth truth.csv --time 1", 0);
   EXPECT_NE(second.out.find("frame at time 1 s"), std::string::npos) << second.out;
-  EXPECT_EQ(line_starting(second.out, "0.5").at(3), "10.0000") << second.out;
-  EXPECT_NE(second.out.find("bending 10.0000 % (v at xi = 0.5 m), twist 0.0000 %"), std::string::npos)
+  EXPECT_EQ(line_starting(second.out, "0.5").at(3), "2.0000") << second.out;
+  EXPECT_EQ(line_starting(second.out, "0.5").at(4), "10.0000") << second.out;
+  EXPECT_NE(second.out.find("bending 2.0000 % (v at xi = 0.5 m), twist 0.0000 %"), std::string::npos)
       << second.out;
 
   const Result missing = run_expect("compare --shape shape.csv --truth truth.csv --time 7", 2);
   EXPECT_NE(missing.err.find("no frame at time 7"), std::string::npos) << missing.err;
+}
+
+TEST_F(Cli, CompareMeasuresNearZeroReferencesAgainstTheSpanMaximum) {
+  // Frame 0: phi_ref and v_ref are 1e-18 at the root (a clamped root as a solver writes it),
+  // w is zero along the whole span; at 0.1, v_ref is 2e-3 of its span maximum (point-wise
+  // error shown) and phi_ref 0.5e-3 of its own (negligible). Frame 1: phi is zero everywhere.
+  struct Point {
+    double time, xi, v, w, phi;
+  };
+  const std::vector<Point> truth = {{0, 0, 1e-18, 0, 1e-18},   {0, 0.1, 2e-5, 0, 2.5e-5}, {0, 0.5, 0.004, 0, 0.02},
+                                    {0, 1, 0.01, 0, 0.05},      {1, 0, 1e-18, 0, 0},       {1, 1, 0.01, 0, 0}};
+  const std::vector<Point> shape = {{0, 0, 2e-6, 1e-6, 3e-6},   {0, 0.1, 2.1e-5, 0, 2.6e-5},
+                                    {0, 0.5, 0.0041, 0, 0.0196}, {0, 1, 0.00985, 0, 0.0505},
+                                    {1, 0, 2e-6, 0, 1e-6},       {1, 1, 0.0101, 0, 0.001}};
+  const auto write = [&](const std::string& name, const std::vector<Point>& points) {
+    std::string text = "time,xi,v,w,phi\n";
+    for (const Point& p : points) text += fmt::format("{},{},{},{},{}\n", p.time, p.xi, p.v, p.w, p.phi);
+    write_text(path(name), text);
+  };
+  write("truth.csv", truth);
+  write("shape.csv", shape);
+
+  // The expected cells, from the numbers above: the span maxima of frame 0 are v 0.01, w 0,
+  // phi 0.05; point-wise where |x_ref| >= 1e-3 x the maximum.
+  const auto span_cell = [](double x, double ref, double max) {
+    if (max == 0.0) return cell(std::nullopt);
+    return cell(std::abs(x - ref) / max * 100.0);
+  };
+  const auto point_cell = [](double x, double ref, double max) {
+    if (max == 0.0 || std::abs(ref) < 1e-3 * max) return cell(std::nullopt);
+    return cell(std::abs(x - ref) / std::abs(ref) * 100.0);
+  };
+  const auto expect_rows = [&](const Result& r, double time, double max_v, double max_w, double max_phi) {
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      if (truth[i].time != time) continue;
+      const Point &s = shape[i], &t = truth[i];
+      const auto row = line_starting(r.out, fmt::format("{:.4g}", t.xi));
+      ASSERT_EQ(row.size(), 13u) << r.out;
+      EXPECT_EQ((std::vector<std::string>{row[3], row[4], row[7], row[8], row[11], row[12]}),
+                (std::vector<std::string>{span_cell(s.v, t.v, max_v), point_cell(s.v, t.v, max_v),
+                                          span_cell(s.w, t.w, max_w), point_cell(s.w, t.w, max_w),
+                                          span_cell(s.phi, t.phi, max_phi), point_cell(s.phi, t.phi, max_phi)}))
+          << "time " << time << ", xi = " << t.xi << "\n"
+          << r.out;
+    }
+  };
+
+  const Result first = run_expect("compare --shape shape.csv --truth truth.csv", 0);
+  expect_rows(first, 0, 0.01, 0.0, 0.05);
+  // By hand: at the root v is 2e-6 off, 0.02 % of 0.01 (and 2e14 % of its own 1e-18), phi
+  // 3e-6, 0.006 % of 0.05; at 0.1, v 1e-6 off, 5 % of its own 2e-5.
+  EXPECT_EQ(line_starting(first.out, "0"),
+            (std::vector<std::string>{"0", "2e-06", "1e-18", "0.0200", "-", "1e-06", "0", "-", "-", "3e-06", "1e-18",
+                                      "0.0060", "-"}))
+      << first.out;
+  EXPECT_EQ(line_starting(first.out, "0.1").at(4), "5.0000") << first.out;
+  EXPECT_EQ(line_starting(first.out, "0.1").at(12), "-") << first.out;
+  // v at the tip: 0.00015 off, 1.5 % of 0.01; phi at the tip: 0.0005 off, 1 % of 0.05.
+  EXPECT_NE(first.out.find("over the 4 compared points: bending 1.5000 % (v at xi = 1 m; w_ref is zero), "
+                           "twist 1.0000 % (phi at xi = 1 m)"),
+            std::string::npos)
+      << first.out;
+
+  const Result second = run_expect("compare --shape shape.csv --truth truth.csv --time 1", 0);
+  expect_rows(second, 1, 0.01, 0.0, 0.0);
+  EXPECT_NE(second.out.find("v 0.01 m, w 0 m, phi 0 rad"), std::string::npos) << second.out;
+  EXPECT_NE(second.out.find("bending 1.0000 % (v at xi = 1 m; w_ref is zero), twist - (reference is zero)"),
+            std::string::npos)
+      << second.out;
+}
+
+TEST_F(Cli, CompareSummaryShowsAFailedPoint) {
+  // A failed point (nan) wins the summary over larger numbers, also where the reference is
+  // zero (the root) and where it is zero along the whole span (phi); a point missing from
+  // the truth is skipped with a warning.
+  write_text(path("truth.csv"),
+             "time,xi,v,w,phi\n"
+             "0,0,0,0,0\n"
+             "0,1,0.01,-0.02,0\n");
+  write_text(path("shape.csv"),
+             "time,xi,v,w,phi\n"
+             "0,0,nan,nan,nan\n"
+             "0,0.5,0.001,0.001,0.001\n"
+             "0,1,0.02,-0.01,0.1\n");
+  const Result r = run_expect("compare --shape shape.csv --truth truth.csv", 0);
+  EXPECT_NE(r.err.find("truth.csv: no row at time 0 s, xi = 0.5 m; point skipped"), std::string::npos) << r.err;
+  EXPECT_EQ(line_starting(r.out, "0.5"), std::vector<std::string>{}) << r.out;
+  EXPECT_EQ(line_starting(r.out, "0"),
+            (std::vector<std::string>{"0", "nan", "0", "nan", "-", "nan", "0", "nan", "-", "nan", "0", "nan", "-"}))
+      << r.out;
+  EXPECT_EQ(line_starting(r.out, "1").at(3), "100.0000") << r.out;
+  EXPECT_EQ(line_starting(r.out, "1").at(11), "-") << r.out;
+  EXPECT_NE(r.out.find("over the 2 compared points: bending nan % (v at xi = 0 m), "
+                       "twist nan % (phi at xi = 0 m; phi_ref is zero)"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST_F(Cli, MissingChannelFailsAndLeavesTheOutputUntouched) {
