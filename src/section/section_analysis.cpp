@@ -245,6 +245,12 @@ void SectionAnalysis::Impl::run() {
 }
 
 void SectionAnalysis::Impl::locate(const Vec2& p, int& element, double& r, double& s) const {
+  // A NaN coordinate passes the box test and gives NaN local coordinates, which std::max below
+  // would read as "inside" (comparisons with NaN are false): refuse it here.
+  if (!p.allFinite()) {
+    throw InputError("section point (" + num(p.x()) + ", " + num(p.y()) +
+                     ") m is not in the section: expected finite coordinates inside or on its boundary");
+  }
   double best = std::numeric_limits<double>::infinity();
   Vec6 N;
   Mat62 dN;

@@ -3,6 +3,7 @@
 // a channel, the parabolic flexural shear of a slender rectangle, energy shear coefficients.
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -418,6 +419,13 @@ TEST(SectionAnalysis, BadInputIsRefusedWithAClearMessage) {
   const SectionAnalysis s(CircleShape{0.1}, opts(0.01));
   EXPECT_NE(input_error([&] { (void)s.surface_coefficients(0.2, 0.0, 0, 1, 1.0); }).find("not in the section"),
             std::string::npos);
+  // Non-finite coordinates: refused too (a NaN once passed as inside and gave NaN values).
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_NE(input_error([&] { (void)s.warping(bad, 0.0); }).find("not in the section"), std::string::npos);
+    EXPECT_NE(input_error([&] { (void)s.shear_stress(0.0, bad, true); }).find("not in the section"), std::string::npos);
+    EXPECT_NE(input_error([&] { (void)s.surface_coefficients(bad, 0.0, 0, 1, 1.0); }).find("not in the section"),
+              std::string::npos);
+  }
   EXPECT_NE(input_error([&] { (void)s.surface_coefficients(0.05, 0.0, 0, 0, 1.0); }).find("non-zero direction"),
             std::string::npos);
   EXPECT_NE(input_error([&] { (void)s.surface_coefficients(0.05, 0.0, 0, 1, 0.0); }).find("shear modulus"),
