@@ -21,6 +21,7 @@ namespace py = pybind11;
 
 void init_errors(py::module_& m);
 void init_geometry(py::module_& m);
+void init_section(py::module_& m);  // after init_geometry (uses Section, SectionPoint, SectionProperties)
 void init_sensors(py::module_& m);
 void init_modes(py::module_& m);
 void init_config(py::module_& m);

@@ -82,6 +82,7 @@ PYBIND11_MODULE(_beamsense, m) {
   beamsense::set_solve_allocation_check(false);
   init_errors(m);
   init_geometry(m);
+  init_section(m);
   init_sensors(m);
   init_modes(m);
   init_config(m);
