@@ -1,4 +1,4 @@
-// Bindings of geometry.hpp: sections (circle, rectangle, NACA), section points, twist, beam.
+// Bindings of geometry.hpp: sections (circle, rectangle, NACA, tube, box, polygon), section points, twist, beam.
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,13 +58,22 @@ void init_geometry(py::module_& m) {
                     "Timoshenko shear coefficient k for shear along zeta");
 
   py::class_<Section, std::shared_ptr<Section>>(m, "Section",
-                                                "A cross-section (abstract): CircleSection, RectangleSection "
-                                                "or NacaSection.")
+                                                "A cross-section (abstract): CircleSection, RectangleSection, "
+                                                "NacaSection, HollowCircleSection, BoxSection, PolygonSection, or "
+                                                "an AnalysedSection around one of them.")
       .def_property_readonly("type", [](const Section& s) { return std::string(s.type()); },
-                             "'circle', 'rectangle' or 'naca'")
+                             "'circle', 'rectangle', 'naca', 'hollow_circle', 'box' or 'polygon'")
+      .def_property_readonly(
+          "geometry", [](const Section& s) -> const Section& { return s.geometry(); },
+          py::return_value_policy::reference_internal,
+          "The section that defines the shape: itself, or the one an AnalysedSection wraps.")
       .def("properties", &Section::properties, py::arg("poisson_ratio"),
            "Area, second moments [m^2, m^4], centroid [m], J [m^4] and shear coefficients; the Poisson "
            "ratio (dimensionless) enters the shear coefficients.")
+      .def("perimeter", &Section::perimeter, "[m] length of the outline.")
+      .def("at_arc", &Section::at_arc, py::arg("s"),
+           "The surface point (position, tangent, g) at arc length s [m] from the outline's first point, "
+           "counter-clockwise.")
       .def("torsion_coefficient", &Section::torsion_coefficient, py::arg("eta"), py::arg("zeta"),
            py::arg("t_eta"), py::arg("t_zeta"),
            "Torsion coefficient g [m] at (eta, zeta) [m] for shear along the unit tangent (t_eta, t_zeta).")
@@ -122,6 +131,52 @@ void init_geometry(py::module_& m) {
           },
           py::arg("chord_fraction"), py::arg("surface"),
           "Surface point at chord fraction (0 leading edge, 1 trailing edge) on 'upper' or 'lower'.");
+
+  py::class_<HollowCircleSection, Section, std::shared_ptr<HollowCircleSection>>(
+      m, "HollowCircleSection",
+      "Tube centred on the elastic axis: outer and inner diameter [m]; no warping, g = R on the outer wall and "
+      "-r on the inner one (its tangent runs clockwise).")
+      .def(py::init<double, double>(), py::arg("outer_diameter"), py::arg("inner_diameter"))
+      .def_property_readonly("outer_diameter", &HollowCircleSection::outer_diameter, "[m]")
+      .def_property_readonly("inner_diameter", &HollowCircleSection::inner_diameter, "[m]")
+      .def(
+          "at_angle",
+          [](const HollowCircleSection& s, double angle, const std::string& wall) {
+            return s.at_angle(angle, enum_from_name("at_angle: wall", wall, kHollowCircleWallNames));
+          },
+          py::arg("angle_rad"), py::arg("wall") = "outer",
+          "Surface point of the 'outer' or 'inner' wall at angle [rad] from +eta toward +zeta.");
+
+  py::class_<BoxSection, Section, std::shared_ptr<BoxSection>>(
+      m, "BoxSection",
+      "Closed rectangular box centred on the elastic axis: outer width [m] along eta, outer height [m] along "
+      "zeta, side walls (eta = +-W/2) and flanges (zeta = +-H/2) of the given thicknesses [m]; closed forms by "
+      "Bredt's thin-walled theory.")
+      .def(py::init<double, double, double, double>(), py::arg("width"), py::arg("height"), py::arg("side_wall"),
+           py::arg("flange_wall"))
+      .def_property_readonly("width", &BoxSection::width, "[m]")
+      .def_property_readonly("height", &BoxSection::height, "[m]")
+      .def_property_readonly("side_wall", &BoxSection::side_wall, "[m]")
+      .def_property_readonly("flange_wall", &BoxSection::flange_wall, "[m]")
+      .def(
+          "on_side",
+          [](const BoxSection& s, const std::string& side, double offset) {
+            return s.on_side(enum_from_name("on_side: side", side, kRectangleSideNames), offset);
+          },
+          py::arg("side"), py::arg("offset") = 0.0,
+          "Outer surface point on side 'top', 'bottom', 'left' or 'right', offset [m] from the side's middle.");
+
+  py::class_<PolygonSection, Section, std::shared_ptr<PolygonSection>>(
+      m, "PolygonSection",
+      "Solid polygon (vertices (eta, zeta) [m]) with optional polygonal holes. No closed form for J or g: "
+      "properties() and torsion_coefficient() raise InputError; use AnalysedSection(PolygonSection(...)).")
+      .def(py::init<PolygonSection::Loop, std::vector<PolygonSection::Loop>>(), py::arg("outer"),
+           py::arg("holes") = std::vector<PolygonSection::Loop>{},
+           "outer: a list of (eta, zeta) pairs; holes: a list of such lists. Raises InputError for fewer than 3 "
+           "vertices, a non-finite coordinate or a zero area.")
+      .def_property_readonly("outer", &PolygonSection::outer, "The outer vertices, counter-clockwise.")
+      .def_property_readonly("holes", &PolygonSection::holes, "The holes' vertices, each clockwise.")
+      .def_property_readonly("area", &PolygonSection::area, "[m^2]");
 
   py::class_<Twist>(m, "Twist", "Built-in twist theta(xi) [rad] about +xi and its rate theta' [rad/m].")
       .def(py::init<>(), "Zero twist.")

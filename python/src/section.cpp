@@ -605,6 +605,25 @@ void init_section(py::module_& m) {
       py::arg("mesh_size") = py::none(), py::arg("min_layers") = py::none(),
       "Shorthand: SectionAnalysis(shape_of(section), options) for a Section of the beam model (CircleSection, "
       "RectangleSection, NacaSection); the keywords override the options' fields as in SectionAnalysis.");
+
+  py::class_<AnalysedSection, Section, std::shared_ptr<AnalysedSection>>(
+      m, "AnalysedSection",
+      "A Section whose J, shear coefficients and torsion coefficients g come from the cross-section analysis "
+      "(what a config's section is unless `coefficients: closed_form`); shape, outline, sensor placement, area "
+      "and moments are those of its geometry (a polygon's: the FE's).")
+      .def(py::init([](std::shared_ptr<const Section> geometry, const std::optional<SectionAnalysisOptions>& options,
+                       std::optional<double> poisson_ratio, std::optional<double> mesh_size,
+                       std::optional<int> min_layers) {
+             const SectionAnalysisOptions o = options_of(options, poisson_ratio, mesh_size, min_layers);
+             py::gil_scoped_release release;
+             return std::make_shared<AnalysedSection>(std::move(geometry), o);
+           }),
+           py::arg("geometry"), py::arg("options") = py::none(), py::kw_only(), py::arg("poisson_ratio") = py::none(),
+           py::arg("mesh_size") = py::none(), py::arg("min_layers") = py::none(),
+           "Analyses `geometry` (a CircleSection, RectangleSection, NacaSection, HollowCircleSection, BoxSection or "
+           "PolygonSection) once; the keywords as in SectionAnalysis. Raises InputError as SectionAnalysis does.")
+      .def_property_readonly("analysis", &AnalysedSection::analysis, py::return_value_policy::reference_internal,
+                             "The SectionAnalysis behind the coefficients.");
 }
 
 }  // namespace beamsense::python

@@ -25,7 +25,8 @@ def test_config_fields():
     assert c.source == str(EXAMPLE)
     assert c.length == 0.91
     np.testing.assert_allclose(c.stations, [0.045, 0.090, 0.135, 0.270, 0.540])
-    assert c.section.type == "circle" and c.section.diameter == 0.0725
+    assert c.section.type == "circle" and c.section.geometry.diameter == 0.0725
+    assert isinstance(c.section, beamsense.AnalysedSection)
     assert c.material.E == 71.7e9 and c.material.poisson_ratio == pytest.approx(71.7 / (2 * 26.9) - 1)
     assert c.chordwise.kind == "analytic" and c.torsion.count == 5
     assert c.options.output_points == [0.91]

@@ -452,3 +452,40 @@ def test_bad_options_and_arguments():
     assert isinstance(beamsense.shape_of(beamsense.CircleSection(0.1), outline_points=2), beamsense.CircleShape)
     with pytest.raises(TypeError, match="SectionAnalysis: shape: expected a CircleShape"):
         beamsense.SectionAnalysis("circle")
+
+
+# ---- the beam model's sections with analysed coefficients ----------------------------------
+
+def test_analysed_polygon_square_against_saint_venant():
+    square = beamsense.PolygonSection([(0.01, -0.01), (0.01, 0.01), (-0.01, 0.01), (-0.01, -0.01)])
+    with pytest.raises(beamsense.InputError, match="no closed-form torsion constant"):
+        square.properties(0.3)
+    analysed = beamsense.AnalysedSection(square, poisson_ratio=0.3, mesh_size=0.001)
+    assert analysed.type == "polygon" and analysed.geometry.area == pytest.approx(4e-4, rel=1e-15)
+    assert rel(analysed.properties(0.3).torsion_constant, saint_venant_rectangle_J(0.02, 0.02)) < 5e-3
+    # g at the middle of a side against the rectangle's series (an independent closed form).
+    series = beamsense.RectangleSection(0.02, 0.02)
+    g = analysed.torsion_coefficient(0.01, 0.0, 0.0, 1.0)
+    assert rel(g, series.torsion_coefficient(0.01, 0.0, 0.0, 1.0)) < 1e-2
+
+
+def test_hollow_circle_walls_and_its_analysis():
+    tube = beamsense.HollowCircleSection(0.1, 0.08)
+    outer, inner = tube.at_angle(0.3), tube.at_angle(0.3, "inner")
+    assert outer.g == pytest.approx(0.05, rel=1e-12) and inner.g == pytest.approx(-0.04, rel=1e-12)
+    J = math.pi * (0.1**4 - 0.08**4) / 32
+    assert tube.properties(0.3).torsion_constant == pytest.approx(J, rel=1e-14)
+    analysed = beamsense.AnalysedSection(tube)
+    assert rel(analysed.properties(0.3).torsion_constant, J) < 1e-4
+    p = analysed.at_arc(0.0)  # the outer wall, g from the analysis
+    assert p.g == pytest.approx(0.05, rel=1e-6)
+    with pytest.raises(beamsense.InputError, match="inner diameter"):
+        beamsense.HollowCircleSection(0.1, 0.1)
+
+
+def test_box_closed_form_is_bredt():
+    box = beamsense.BoxSection(0.1, 0.06, 0.001, 0.001)
+    a, b = 0.099, 0.059
+    J = 4 * (a * b) ** 2 / (2 * a / 0.001 + 2 * b / 0.001)
+    assert box.properties(0.3).torsion_constant == pytest.approx(J, rel=1e-14)
+    assert box.on_side("top").g == pytest.approx(J / (2 * a * b * 0.001), rel=1e-14)

@@ -35,7 +35,10 @@ def test_truth_is_euler_bernoulli_and_saint_venant():
     # Tip-loaded cantilever: v(x) = F x^2 (3L - x) / (6 E I); phi = Mt x / (G J).
     np.testing.assert_allclose(truth["v"], load["Fy"] * x**2 * (3 * L - x) / (6 * E * I), rtol=1e-9)
     np.testing.assert_allclose(truth["w"], load["Fz"] * x**2 * (3 * L - x) / (6 * E * I), rtol=1e-9)
-    np.testing.assert_allclose(truth["phi"], load["Mt"] * x / (G * J), rtol=1e-9)
+    # J is the config's section analysis's: within 1e-5 of pi d^4/32 at its default mesh
+    # (measured 1.2e-6; docs/section.md), the area moments are exact.
+    np.testing.assert_allclose(truth["phi"], load["Mt"] * x / (G * J), rtol=1e-5)
+    assert not np.allclose(truth["phi"], load["Mt"] * x / (G * J * 1.0001), rtol=1e-5)
 
 
 def test_noise_amplitude_and_seed():
