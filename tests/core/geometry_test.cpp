@@ -34,6 +34,73 @@ double signed_area(const std::vector<std::pair<double, double>>& poly) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+// Hollow circle, box, polygon
+
+TEST(HollowCircleSection, ClosedFormsAndWalls) {
+  const HollowCircleSection tube(0.1, 0.06);
+  const SectionProperties p = tube.properties(0.3);
+  EXPECT_DOUBLE_EQ(p.area, kPi * (0.01 - 0.0036) / 4);
+  EXPECT_DOUBLE_EQ(p.second_moment_zeta, kPi * (1e-4 - 0.06 * 0.06 * 0.06 * 0.06) / 64);
+  EXPECT_DOUBLE_EQ(p.torsion_constant, 2 * p.second_moment_zeta);
+  // Cowper's tube coefficient: between the thin tube's 0.53 and the solid circle's 0.886 (nu = 0.3).
+  const double solid = CircleSection(0.1).properties(0.3).shear_coefficient_zeta;
+  EXPECT_LT(p.shear_coefficient_zeta, solid);
+  EXPECT_GT(p.shear_coefficient_zeta, 0.53);
+  EXPECT_NEAR(HollowCircleSection(0.1, 1e-9).properties(0.3).shear_coefficient_zeta, solid, 1e-12);
+  const SectionPoint o = tube.at_angle(kPi / 2), i = tube.at_angle(kPi / 2, HollowCircleSection::Wall::inner);
+  EXPECT_NEAR(o.zeta, 0.05, 1e-17);
+  EXPECT_NEAR(o.t_eta, -1.0, 1e-15);  // counter-clockwise outside
+  EXPECT_NEAR(o.g, 0.05, 1e-17);
+  EXPECT_NEAR(i.zeta, 0.03, 1e-17);
+  EXPECT_NEAR(i.t_eta, 1.0, 1e-15);  // clockwise on the hole: t = xi x n, n toward the axis
+  EXPECT_NEAR(i.g, -0.03, 1e-17);
+  EXPECT_NEAR(tube.perimeter(), kPi * 0.1, 1e-15);
+  EXPECT_NEAR(tube.at_arc(kPi * 0.025).zeta, 0.05, 1e-15);  // a quarter round: the top
+  EXPECT_NE(error_message<InputError>([] { HollowCircleSection(0.1, 0.2); }).find("less than the outer"),
+            std::string::npos);
+  EXPECT_NE(error_message<InputError>([&] { (void)tube.torsion_coefficient(0.0, 0.0, 1.0, 0.0); }).find("outside"),
+            std::string::npos);
+}
+
+TEST(BoxSection, ClosedFormsAreExactMomentsAndBredt) {
+  const BoxSection box(0.1, 0.06, 0.002, 0.003);
+  const SectionProperties p = box.properties(0.3);
+  EXPECT_DOUBLE_EQ(p.area, 0.1 * 0.06 - 0.096 * 0.054);
+  EXPECT_DOUBLE_EQ(p.second_moment_zeta, (0.1 * std::pow(0.06, 3) - 0.096 * std::pow(0.054, 3)) / 12);
+  const double a = 0.098, b = 0.057, Am = a * b, J = 4 * Am * Am / (2 * b / 0.002 + 2 * a / 0.003);
+  EXPECT_DOUBLE_EQ(p.torsion_constant, J);
+  // Bredt: one shear flow q = T / (2 A_m) around the box, gamma = q / (G t) along it.
+  EXPECT_DOUBLE_EQ(box.on_side(BoxSection::Side::top, 0.01).g, J / (2 * Am * 0.003));
+  EXPECT_DOUBLE_EQ(box.on_side(BoxSection::Side::left, -0.01).g, J / (2 * Am * 0.002));
+  // Against the flow the sign turns.
+  EXPECT_DOUBLE_EQ(box.torsion_coefficient(0.0499, 0.0, 0.0, -1.0), -J / (2 * Am * 0.002));
+  EXPECT_NE(error_message<InputError>([&] { (void)box.torsion_coefficient(0.0, 0.0, 1.0, 0.0); }).find("outside"),
+            std::string::npos);
+  EXPECT_NE(error_message<InputError>([] { BoxSection(0.1, 0.06, 0.05, 0.003); }).find("half the width"),
+            std::string::npos);
+}
+
+TEST(PolygonSection, OrientationAreaAndNoClosedForm) {
+  // Given clockwise with a counter-clockwise hole: turned around, area by Green's theorem.
+  const PolygonSection p({{-0.02, -0.01}, {-0.02, 0.01}, {0.02, 0.01}, {0.02, -0.01}},
+                         {{{-0.005, -0.005}, {0.005, -0.005}, {0.005, 0.005}, {-0.005, 0.005}}});
+  EXPECT_GT(signed_area(p.outer()), 0.0);
+  EXPECT_LT(signed_area(p.holes()[0]), 0.0);
+  EXPECT_NEAR(p.area(), 0.04 * 0.02 - 0.01 * 0.01, 1e-18);
+  EXPECT_EQ(p.outline(17).size(), 4u);  // the vertices, exactly
+  EXPECT_NEAR(p.perimeter(), 0.12, 1e-15);
+  const SectionPoint s = p.surface_at_arc(0.01);  // 10 mm along the first (counter-clockwise) edge
+  EXPECT_NEAR(std::hypot(s.t_eta, s.t_zeta), 1.0, 1e-15);
+  EXPECT_NE(error_message<InputError>([&] { (void)p.properties(0.3); }).find("no closed-form"), std::string::npos);
+  EXPECT_NE(error_message<InputError>([&] { (void)p.at_arc(0.01); }).find("no closed-form"), std::string::npos);
+  EXPECT_NE(error_message<InputError>([] { PolygonSection({{0, 0}, {1, 1}}); }).find("at least 3"), std::string::npos);
+  EXPECT_NE(error_message<InputError>([] { PolygonSection({{0, 0}, {1, 1}, {2, 2}}); }).find("zero area"),
+            std::string::npos);
+  EXPECT_NE(error_message<InputError>([] { PolygonSection({{0, 0}, {1, NAN}, {2, 0}}); }).find("vertex 2"),
+            std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Circle
 
 TEST(CircleSection, SurfacePointsFollowTheFrameConventions) {

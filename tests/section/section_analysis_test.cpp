@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -288,6 +289,77 @@ TEST(SectionAnalysis, EnergyShearCoefficientsForNuZero) {
   EXPECT_LT(rel(c.shear_coefficients().x(), 6.0 / 7), 5e-3);
   EXPECT_LT(rel(c.shear_coefficients().y(), 6.0 / 7), 5e-3);
   EXPECT_NEAR(c.shear_compliance()(0, 1), 0.0, 1e-9 * c.shear_compliance()(0, 0));
+}
+
+TEST(SectionAnalysis, ClassicalShearCoefficientsDoNotDependOnPoissonsRatio) {
+  // The flexure field is linear in nu/(2(1+nu)): its nu = 0 part gives 5/6 and 6/7 whatever
+  // the analysis's nu, and equals a separate nu = 0 analysis.
+  for (const double nu : {0.0, 0.3, 0.45}) {
+    const SectionAnalysis r(RectangleShape{0.02, 0.05}, opts(0.0025, nu));
+    const SectionAnalysis plain(RectangleShape{0.02, 0.05}, opts(0.0025, 0.0));
+    EXPECT_NEAR(r.classical_shear_coefficients().x(), plain.shear_coefficients().x(), 1e-12) << nu;
+    EXPECT_NEAR(r.classical_shear_coefficients().y(), plain.shear_coefficients().y(), 1e-12) << nu;
+    EXPECT_LT(rel(r.classical_shear_coefficients().y(), 5.0 / 6), 5e-3) << nu;
+    const SectionAnalysis c(CircleShape{0.05}, opts(0.05 / 24, nu));
+    EXPECT_LT(rel(c.classical_shear_coefficients().x(), 6.0 / 7), 5e-3) << nu;
+  }
+  // With nu > 0 the energy coefficient of a wide section falls well below it (docs/section.md).
+  const SectionAnalysis wide(RectangleShape{0.1, 0.01}, opts(0.00125, 0.3));
+  EXPECT_LT(wide.shear_coefficients().y(), 0.3);
+  EXPECT_GT(wide.classical_shear_coefficients().y(), 0.8);
+}
+
+TEST(SectionAnalysis, AnalysedSectionTakesJAndGFromTheAnalysis) {
+  // NACA 0012: the thin-section estimates of geometry.cpp are 2.25 % high in J and 2.7 % in g at
+  // x/c = 0.3 (docs/section.md); the analysed section carries the FE values.
+  auto naca = std::make_shared<const NacaSection>("0012", 0.5, 0.25);
+  const AnalysedSection analysed(naca, opts(0.5 / 160));
+  EXPECT_EQ(analysed.type(), "naca");
+  EXPECT_EQ(&analysed.geometry(), naca.get());
+  const SectionProperties fe = analysed.properties(0.3), closed = naca->properties(0.3);
+  EXPECT_DOUBLE_EQ(fe.torsion_constant, analysed.analysis().torsion_constant());
+  EXPECT_GT(closed.torsion_constant / fe.torsion_constant, 1.015);
+  EXPECT_EQ(fe.area, closed.area);  // the geometry's integrals
+  EXPECT_EQ(fe.second_moment_zeta, closed.second_moment_zeta);
+  const SectionPoint p = naca->on_surface(0.3, NacaSection::Surface::upper);
+  const double g = analysed.torsion_coefficient(p.eta, p.zeta, p.t_eta, p.t_zeta);
+  EXPECT_EQ(g, analysed.analysis().surface_coefficients(p, 1.0).g);
+  EXPECT_GT(p.g / g, 1.015);
+  EXPECT_LT(p.g / g, 1.04);
+  // at_arc takes the geometry's point and the analysis's g.
+  const SectionPoint q = analysed.at_arc(0.3);
+  const SectionPoint q0 = naca->surface_at_arc(0.3);
+  EXPECT_EQ(q.eta, q0.eta);
+  EXPECT_EQ(q.g, analysed.torsion_coefficient(q.eta, q.zeta, q.t_eta, q.t_zeta));
+  EXPECT_NE(input_error([] { AnalysedSection(nullptr); }).find("no geometry"), std::string::npos);
+  // A polygon has no closed form; analysed, its area and J come from the FE.
+  auto square = std::make_shared<const PolygonSection>(
+      PolygonSection::Loop{{0.01, -0.01}, {0.01, 0.01}, {-0.01, 0.01}, {-0.01, -0.01}});
+  const AnalysedSection sq(square, opts(0.001));
+  EXPECT_NEAR(sq.properties(0.3).area, 4e-4, 1e-16);
+  EXPECT_LT(rel(sq.properties(0.3).torsion_constant, rectangle_J(0.02, 0.02)), 5e-3);
+  EXPECT_NE(input_error([&] { (void)sq.properties(0.6); }).find("Poisson"), std::string::npos);
+}
+
+TEST(SectionAnalysis, AdapterForTheNewSectionsOfGeometry) {
+  const HollowCircleSection tube(0.1, 0.08);
+  const auto t = std::get<HollowCircleShape>(shape_of(tube));
+  EXPECT_EQ(t.outer_diameter, 0.1);
+  EXPECT_EQ(t.inner_diameter, 0.08);
+  const BoxSection box(0.1, 0.06, 0.002, 0.003);
+  const auto b = std::get<BoxShape>(shape_of(box));
+  EXPECT_EQ(b.side_wall, 0.002);
+  EXPECT_EQ(b.flange_wall, 0.003);
+  const PolygonSection holed({{0.02, -0.02}, {0.02, 0.02}, {-0.02, 0.02}, {-0.02, -0.02}},
+                             {{{0.01, 0.01}, {-0.01, 0.01}, {-0.01, -0.01}, {0.01, -0.01}}});
+  const auto p = std::get<PolygonShape>(shape_of(holed));
+  ASSERT_EQ(p.holes.size(), 1u);
+  EXPECT_EQ(p.holes[0].size(), 4u);
+  const SectionAnalysis a = analyse_section(holed, opts(0.002));
+  EXPECT_NEAR(a.area(), 0.04 * 0.04 - 0.02 * 0.02, 1e-15);
+  // Through an AnalysedSection, the adapter sees the geometry.
+  const AnalysedSection wrapped(std::make_shared<const HollowCircleSection>(0.1, 0.08));
+  EXPECT_TRUE(std::holds_alternative<HollowCircleShape>(shape_of(wrapped)));
 }
 
 // ---- principal axes, adapter, NACA --------------------------------------------------------------
