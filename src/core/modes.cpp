@@ -127,6 +127,85 @@ std::string CantileverTorsionModes::describe() const {
   return fmt::format("analytic cantilever torsion, {} modes", count_);
 }
 
+// ---- static load shapes ------------------------------------------------------
+
+CantileverStaticShapes::CantileverStaticShapes(double length, int count, Kind kind)
+    : length_(length), count_(count), kind_(kind) {
+  check_length_count(length, count, kind == Kind::torsion ? "static torsion shapes" : "static bending shapes");
+}
+
+int CantileverStaticShapes::exponent(int i) const {
+  if (kind_ == Kind::torsion) return i;
+  return i == 0 ? 1 : i == 1 ? 2 : i == 2 ? 0 : i;  // tip force, uniform load, tip moment, ...
+}
+
+void CantileverStaticShapes::evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const {
+  const double L = length_, s = xi / L, r = 1.0 - s;
+  for (int i = 0; i < count_; ++i) {
+    const int m = exponent(i);
+    // r^k with r^0 = 1 and r^(negative) never used with a nonzero factor.
+    const auto pw = [r](int k) { return k < 0 ? 0.0 : std::pow(r, k); };
+    double val = 0.0;
+    if (kind_ == Kind::torsion) {  // n = 1 - r^(m+1), n' = (m+1) r^m / L
+      switch (derivative) {
+        case 0: val = 1.0 - pw(m + 1); break;
+        case 1: val = (m + 1) * pw(m) / L; break;
+        case 2: val = -(m + 1.0) * m * pw(m - 1) / (L * L); break;
+        case 3: val = (m + 1.0) * m * (m - 1.0) * pw(m - 2) / (L * L * L); break;
+        default: val = 0.0;
+      }
+    } else {  // n'' = (m+2) r^m / L^2
+      const double c = (m + 2.0) / (m + 1.0);
+      switch (derivative) {
+        case 0: val = c * (s - (1.0 - pw(m + 2)) / (m + 2.0)); break;
+        case 1: val = c * (1.0 - pw(m + 1)) / L; break;
+        case 2: val = (m + 2.0) * pw(m) / (L * L); break;
+        case 3: val = -(m + 2.0) * m * pw(m - 1) / (L * L * L); break;
+        default: val = 0.0;
+      }
+    }
+    out[i] = val;
+  }
+}
+
+std::string CantileverStaticShapes::describe() const {
+  return fmt::format("static cantilever {} shapes, {}", kind_ == Kind::torsion ? "torsion" : "bending", count_);
+}
+
+// ---- concatenated ------------------------------------------------------------
+
+ConcatenatedModes::ConcatenatedModes(std::vector<std::shared_ptr<const ModeSet>> parts) : parts_(std::move(parts)) {
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    if (!parts_[i]) throw InputError(fmt::format("concatenated modes: part {} is null: expected a mode set", i + 1));
+    count_ += parts_[i]->count();
+  }
+}
+
+void ConcatenatedModes::evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const {
+  Eigen::Index at = 0;
+  for (const auto& part : parts_) {
+    const Eigen::Index n = part->count();
+    part->evaluate(xi, derivative, out.segment(at, n));
+    at += n;
+  }
+}
+
+std::string ConcatenatedModes::describe() const {
+  std::string text;
+  for (const auto& part : parts_) text += (text.empty() ? "" : " + ") + part->describe();
+  return text;
+}
+
+std::vector<double> ConcatenatedModes::frequencies_hz() const {
+  std::vector<double> all;
+  for (const auto& part : parts_) {
+    const std::vector<double> f = part->frequencies_hz();
+    if (static_cast<int>(f.size()) != part->count()) return {};  // one per mode, or none
+    all.insert(all.end(), f.begin(), f.end());
+  }
+  return all;
+}
+
 // ---- tabulated ---------------------------------------------------------------
 
 struct TabulatedModes::Splines {

@@ -268,20 +268,31 @@ std::vector<Sensor> parse_sensors(const Value& v, const Section& section) {
 ModeSource parse_mode_source(const Value& v, const fs::path& base_dir) {
   ModeSource m;
   if (!v.present()) return m;  // no modes in this direction
-  static constexpr std::string_view keys[] = {"source", "count", "path"};
-  v.check_keys(keys, "a map {source: analytic|file, count: n, path: (file only)}");
+  static constexpr std::string_view keys[] = {"source", "count", "static", "path"};
+  v.check_keys(keys, "a map {source: analytic|file, count: n, static: k (optional), path: (file only)}");
   static constexpr std::string_view sources[] = {"analytic", "file"};
   const Value source = v.get("source");
   m.kind = source.present() ? static_cast<ModeSource::Kind>(source.choice(sources, "mode source"))
                             : ModeSource::Kind::analytic;
+  const auto read_count = [&](const Value& n, std::string_view form) {
+    const int value = n.integer(form);
+    if (value < 0) n.fail(fmt::format("{} is negative", value), form);
+    return value;
+  };
+  constexpr std::string_view static_form = "the number of static load shapes (an integer >= 0)";
+  const Value shapes = v.get("static");
+  if (shapes.present()) m.static_shapes = read_count(shapes, static_form);
+  // count may be left out when static shapes are given: then there are no vibration modes.
   constexpr std::string_view count_form = "the number of modes (an integer >= 0)";
-  const Value count = v.require("count", count_form);
-  m.count = count.integer(count_form);
-  if (m.count < 0) count.fail(fmt::format("{} is negative", m.count), count_form);
-  if (m.count > limits::max_modes_per_direction)
-    count.fail(fmt::format("{} modes is more than the limit of {}", m.count, limits::max_modes_per_direction),
-               fmt::format("at most {} modes per direction (docs/file-formats.md \"Limits\")",
-                           limits::max_modes_per_direction));
+  const Value count = v.get("count");
+  if (!count.present() && !shapes.present()) v.require("count", count_form);  // fails: count is missing
+  if (count.present()) m.count = read_count(count, count_form);
+  const int total = m.count + m.static_shapes;
+  if (total > limits::max_modes_per_direction)
+    (count.present() ? count : shapes)
+        .fail(fmt::format("{} modes is more than the limit of {}", total, limits::max_modes_per_direction),
+              fmt::format("at most {} modes per direction (docs/file-formats.md \"Limits\")",
+                          limits::max_modes_per_direction));  // static shapes count as modes
   const Value path = v.get("path");
   if (m.kind == ModeSource::Kind::analytic) {
     if (path.present()) path.fail("path is only read with source: file", "no path for analytic modes");
@@ -484,7 +495,9 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   c.flapwise = parse_mode_source(modes.get("flapwise"), base_dir);
   c.torsion = parse_mode_source(modes.get("torsion"), base_dir);
   // No mode in any direction reconstructs v = w = phi = 0 whatever the strains: not a model.
-  if (c.chordwise.count + c.flapwise.count + c.torsion.count == 0)
+  if (c.chordwise.count + c.flapwise.count + c.torsion.count + c.chordwise.static_shapes + c.flapwise.static_shapes +
+          c.torsion.static_shapes ==
+      0)
     modes.fail("no mode in any direction (every count is 0 or no direction is given)",
                "at least one direction with count >= 1, e.g. {flapwise: {count: 3}}");
 
@@ -508,14 +521,15 @@ ModeSets make_modes(const Config& config) {
   // checked here, before any mode is made.
   for (const auto& [source, name] : {std::pair{&config.chordwise, "chordwise"}, std::pair{&config.flapwise, "flapwise"},
                                      std::pair{&config.torsion, "torsion"}})
-    if (source->count > limits::max_modes_per_direction)
+    if (source->count < 0 || source->static_shapes < 0 ||
+        source->count + source->static_shapes > limits::max_modes_per_direction)
       throw ConfigError(fmt::format("{}: modes.{}.count: {} modes is more than the limit of {}; expected at most {} "
                                     "modes per direction (docs/file-formats.md \"Limits\")",
-                                    config.source, name, source->count, limits::max_modes_per_direction,
-                                    limits::max_modes_per_direction),
+                                    config.source, name, source->count + source->static_shapes,
+                                    limits::max_modes_per_direction, limits::max_modes_per_direction),
                         config.source);
   std::map<fs::path, ModesFile> files;  // each file read once
-  const auto make = [&](const ModeSource& s, ModeDirection direction) -> std::shared_ptr<const ModeSet> {
+  const auto vibration = [&](const ModeSource& s, ModeDirection direction) -> std::shared_ptr<const ModeSet> {
     if (s.kind == ModeSource::Kind::file) {
       std::error_code ec;
       if (!fs::is_regular_file(s.path, ec))
@@ -529,6 +543,17 @@ ModeSets make_modes(const Config& config) {
     }
     if (direction == ModeDirection::torsion) return std::make_shared<const CantileverTorsionModes>(length, s.count);
     return std::make_shared<const CantileverBendingModes>(length, s.count);
+  };
+  // Static load shapes first, then the vibration modes (docs/config.md "modes").
+  const auto make = [&](const ModeSource& s, ModeDirection direction) -> std::shared_ptr<const ModeSet> {
+    if (s.static_shapes == 0) return vibration(s, direction);
+    auto shapes = std::make_shared<const CantileverStaticShapes>(
+        length, s.static_shapes,
+        direction == ModeDirection::torsion ? CantileverStaticShapes::Kind::torsion
+                                            : CantileverStaticShapes::Kind::bending);
+    if (s.count == 0) return shapes;
+    return std::make_shared<const ConcatenatedModes>(
+        std::vector<std::shared_ptr<const ModeSet>>{shapes, vibration(s, direction)});
   };
   return ModeSets{make(config.chordwise, ModeDirection::chordwise), make(config.flapwise, ModeDirection::flapwise),
                   make(config.torsion, ModeDirection::torsion)};

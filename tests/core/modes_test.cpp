@@ -1,5 +1,6 @@
 // Shape functions: analytic cantilever bending/torsion and tabulated modes.
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -167,3 +168,74 @@ TEST(TabulatedModes, RejectsBadTables) {
   EXPECT_THROW(CantileverBendingModes(-1.0, 3), InputError);
   EXPECT_THROW(CantileverTorsionModes(1.0, -2), InputError);
 }
+
+namespace beamsense {
+namespace {
+
+TEST(CantileverStaticShapes, ClosedFormsOfTheLoadCases) {
+  const double L = 0.8;
+  const CantileverStaticShapes bend(L, 5, CantileverStaticShapes::Kind::bending);
+  const CantileverStaticShapes tors(L, 4, CantileverStaticShapes::Kind::torsion);
+  Eigen::VectorXd n(5), t(4);
+  for (const double x : {0.0, 0.13, 0.4, 0.77, 0.8}) {
+    const double s = x / L;
+    bend.evaluate(x, 0, n);
+    EXPECT_NEAR(n[0], s * s * (3 - s) / 2, 1e-15) << x;                   // tip force
+    EXPECT_NEAR(n[1], s * s * (6 - 4 * s + s * s) / 3, 1e-15) << x;       // uniform load
+    EXPECT_NEAR(n[2], s * s, 1e-15) << x;                                 // tip moment
+    tors.evaluate(x, 0, t);
+    EXPECT_NEAR(t[0], s, 1e-15) << x;                                     // tip torque
+    EXPECT_NEAR(t[1], s * (2 - s), 1e-15) << x;                           // uniform torque
+  }
+  // Clamped root, unit tip value; the free tip carries no moment for force and load shapes.
+  bend.evaluate(0.0, 0, n);
+  EXPECT_EQ(n.norm(), 0.0);
+  bend.evaluate(0.0, 1, n);
+  EXPECT_EQ(n.norm(), 0.0);
+  bend.evaluate(L, 0, n);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(n[i], 1.0, 1e-15) << i;
+  bend.evaluate(L, 2, n);
+  EXPECT_EQ(n[0], 0.0);
+  EXPECT_GT(n[2], 0.0);  // the tip moment's curvature is constant
+  tors.evaluate(L, 0, t);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(t[i], 1.0, 1e-15) << i;
+  tors.evaluate(0.0, 0, t);
+  EXPECT_EQ(t.norm(), 0.0);
+}
+
+TEST(CantileverStaticShapes, DerivativesAgreeWithFiniteDifferences) {
+  const double L = 1.3, h = 1e-5;
+  for (const auto kind : {CantileverStaticShapes::Kind::bending, CantileverStaticShapes::Kind::torsion}) {
+    const CantileverStaticShapes shapes(L, 6, kind);
+    Eigen::VectorXd lo(6), hi(6), d(6);
+    for (const double x : {0.1, 0.5, 1.1}) {
+      for (int k = 1; k <= 3; ++k) {
+        shapes.evaluate(x - h, k - 1, lo);
+        shapes.evaluate(x + h, k - 1, hi);
+        shapes.evaluate(x, k, d);
+        for (int i = 0; i < 6; ++i)
+          EXPECT_NEAR(d[i], (hi[i] - lo[i]) / (2 * h), 1e-6 * (1 + std::abs(d[i]))) << k << " " << i << " " << x;
+      }
+    }
+  }
+}
+
+TEST(ConcatenatedModes, PartsInOrder) {
+  auto shapes = std::make_shared<CantileverStaticShapes>(1.0, 2, CantileverStaticShapes::Kind::torsion);
+  auto modes = std::make_shared<CantileverTorsionModes>(1.0, 3);
+  const ConcatenatedModes both({shapes, modes});
+  EXPECT_EQ(both.count(), 5);
+  Eigen::VectorXd all(5), a(2), b(3);
+  both.evaluate(0.6, 1, all);
+  shapes->evaluate(0.6, 1, a);
+  modes->evaluate(0.6, 1, b);
+  EXPECT_EQ(all.head(2), a);
+  EXPECT_EQ(all.tail(3), b);
+  EXPECT_EQ(both.describe(), "static cantilever torsion shapes, 2 + analytic cantilever torsion, 3 modes");
+  EXPECT_TRUE(both.frequencies_hz().empty());
+  EXPECT_THROW(ConcatenatedModes({shapes, nullptr}), InputError);
+  EXPECT_THROW(CantileverStaticShapes(1.0, -1, CantileverStaticShapes::Kind::torsion), InputError);
+}
+
+}  // namespace
+}  // namespace beamsense

@@ -59,6 +59,57 @@ TEST(Solve, ForwardInverseConsistencyRandomModalFields) {
   }
 }
 
+TEST(Solve, StaticLoadShapesReconstructTipLoadsThatVibrationModesCannot) {
+  // Tip forces and a tip torque on a uniform cantilever: v, w = a s^2 (3 - s)/2, phi = c s. A
+  // tip torque's constant twist rate is outside every finite set of torsion modes (n' = 0 at the
+  // tip); one static shape in front of three vibration modes represents the loads exactly.
+  const double L = 0.91, a = 0.004, b = -0.003, c = 0.05;
+  const auto state = [&](double x) {
+    const double s = x / L;
+    AxisState st;
+    st.dv = a * 3 * s * (2 - s) / (2 * L);
+    st.ddv = a * 3 * (1 - s) / (L * L);
+    st.dw = b * 3 * s * (2 - s) / (2 * L);
+    st.ddw = b * 3 * (1 - s) / (L * L);
+    st.phi = c * s;
+    st.dphi = c / L;
+    return st;
+  };
+  const auto set = [&](bool with_static, bool torsion) -> std::shared_ptr<const ModeSet> {
+    std::shared_ptr<const ModeSet> vibration;
+    if (torsion)
+      vibration = std::make_shared<CantileverTorsionModes>(L, with_static ? 3 : 4);
+    else
+      vibration = std::make_shared<CantileverBendingModes>(L, with_static ? 3 : 4);
+    if (!with_static) return vibration;
+    auto shapes = std::make_shared<CantileverStaticShapes>(
+        L, 1, torsion ? CantileverStaticShapes::Kind::torsion : CantileverStaticShapes::Kind::bending);
+    return std::make_shared<ConcatenatedModes>(std::vector<std::shared_ptr<const ModeSet>>{shapes, vibration});
+  };
+  double tip_error[2] = {0, 0};
+  for (const bool with_static : {false, true}) {
+    ModelOptions opt;
+    opt.kinematics = Kinematics::small_slope;
+    opt.output_points = {L};
+    const Model model =
+        build_model(Beam{L, {}}, irregular_layout(L), ModeSets{set(with_static, false), set(with_static, false),
+                                                             set(with_static, true)}, opt);
+    Eigen::VectorXd ch(model.n_channels);
+    layout_strains(model.layout, state, ch);
+    Workspace ws(model);
+    ASSERT_TRUE(solve(model, ws, ch).ok());
+    const int tip = model.n_points() - 1;
+    tip_error[with_static] = std::abs(ws.shape.phi[tip] - c) / c;
+    if (with_static) {
+      EXPECT_NEAR(ws.shape.v[tip], a, 1e-10 * std::abs(a));
+      EXPECT_NEAR(ws.shape.w[tip], b, 1e-10 * std::abs(b));
+      for (int p = 0; p < model.n_points(); ++p) EXPECT_NEAR(ws.shape.phi[p], c * model.points[p] / L, 1e-10 * c);
+    }
+  }
+  EXPECT_GT(tip_error[0], 0.01);  // four torsion modes: a tip twist error of percents
+  EXPECT_LT(tip_error[1], 1e-10);
+}
+
 TEST(Solve, DropsTheSecondOrderTermAtItsPeril) {
   // Independent check that the 2nd-order correction matters: with it the answer is exact
   // (previous test); strains WITHOUT the R^2 (theta' phi' + phi'^2/2) term on a section whose

@@ -432,6 +432,30 @@ TEST(ConfigSections, Errors) {
             "counter-clockwise)} or {id, kind, eta, zeta, tangent} on a polygon section");
 }
 
+TEST(ConfigForms, StaticLoadShapesBeforeTheVibrationModes) {
+  std::string yaml = with("torsion: {source: analytic, count: 5}", "torsion: {source: analytic, count: 3, static: 1}");
+  yaml = with("flapwise: {source: analytic, count: 5}", "flapwise: {static: 2}", yaml);
+  const Config c = parse_config(yaml);
+  EXPECT_EQ(c.torsion.count, 3);
+  EXPECT_EQ(c.torsion.static_shapes, 1);
+  EXPECT_EQ(c.flapwise.count, 0);
+  const ModeSets sets = make_modes(c);
+  EXPECT_EQ(sets.torsion->count(), 4);
+  EXPECT_EQ(sets.torsion->describe(), "static cantilever torsion shapes, 1 + analytic cantilever torsion, 3 modes");
+  EXPECT_EQ(sets.flapwise->describe(), "static cantilever bending shapes, 2");
+  Eigen::VectorXd n(4);
+  sets.torsion->evaluate(0.455, 0, n);
+  EXPECT_NEAR(n[0], 0.5, 1e-15);  // the tip torque's linear twist, first
+  EXPECT_EQ(error_of(with("torsion: {source: analytic, count: 5}", "torsion: {count: 5, static: -1}")),
+            "test.yaml:16: modes.torsion.static: -1 is negative; expected the number of static load shapes (an "
+            "integer >= 0)");
+  EXPECT_EQ(error_of(with("torsion: {source: analytic, count: 5}", "torsion: {count: 199, static: 2}")),
+            "test.yaml:16: modes.torsion.count: 201 modes is more than the limit of 200; expected at most 200 modes "
+            "per direction (docs/file-formats.md \"Limits\")");
+  EXPECT_EQ(error_of(with("torsion: {source: analytic, count: 5}", "torsion: {source: analytic}")),
+            "test.yaml:16: modes.torsion.count: missing; expected the number of modes (an integer >= 0)");
+}
+
 TEST(ConfigForms, ChannelsInAnotherOrder) {
   std::string names;
   for (int s = 5; s >= 1; --s)

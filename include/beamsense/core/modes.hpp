@@ -73,6 +73,54 @@ class CantileverTorsionModes final : public ModeSet {
   int count_;
 };
 
+/// Static deflection shapes of a uniform cantilever (clamped at xi = 0, free at l), unit value
+/// at the tip: the shapes of loads that no finite set of free-vibration modes represents (every
+/// cantilever torsion mode has n' = 0 at the tip, so a tip torque's constant twist rate is out
+/// of reach; every bending mode has n'' = 0 there). With s = xi / l:
+/// - torsion, shape i = 0, 1, ...: twist rate n' proportional to (1 - s)^i, i.e. a tip torque
+///   (n = s), a uniform distributed torque (n = 1 - (1 - s)^2), a torque growing toward the root ...;
+///   n = 1 - (1 - s)^(i+1);
+/// - bending, curvature n'' proportional to (1 - s)^m, m = 1, 2, 0, 3, 4, ... in that order: a
+///   tip force (n = s^2 (3 - s)/2), a uniform load, a tip moment (n = s^2), then loads growing
+///   toward the root; n = (m+2)/(m+1) [s - (1 - (1 - s)^(m+2))/(m+2)].
+/// Together the first k span the polynomial twist rates (curvatures) of degree < k: a load
+/// polynomial along the span of degree k-2 (k-3) is represented exactly.
+class CantileverStaticShapes final : public ModeSet {
+ public:
+  enum class Kind { bending, torsion };
+  /// @throws InputError if length <= 0 or count < 0
+  CantileverStaticShapes(double length, int count, Kind kind);
+  int count() const override { return count_; }
+  /// derivative in {0, 1, 2, 3} (0 beyond)
+  void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const override;
+  std::string describe() const override;
+  /// The exponent of shape i's twist rate (torsion) or curvature (bending) in (1 - s).
+  int exponent(int i) const;
+
+ private:
+  double length_;
+  int count_;
+  Kind kind_;
+};
+
+/// Several mode sets of one direction used as one, in the order given (e.g. static load shapes,
+/// then vibration modes): mode i of the second set is mode count(first) + i.
+class ConcatenatedModes final : public ModeSet {
+ public:
+  /// @throws InputError for a null set
+  explicit ConcatenatedModes(std::vector<std::shared_ptr<const ModeSet>> parts);
+  int count() const override { return count_; }
+  void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const override;
+  std::string describe() const override;  ///< the parts' descriptions joined by " + "
+  /// One frequency per mode when every part has them (empty otherwise: static shapes have none).
+  std::vector<double> frequencies_hz() const override;
+  const std::vector<std::shared_ptr<const ModeSet>>& parts() const { return parts_; }
+
+ private:
+  std::vector<std::shared_ptr<const ModeSet>> parts_;
+  int count_ = 0;
+};
+
 /// Modes tabulated at span points (e.g. extracted from an FE modal analysis). Each given
 /// quantity (value, and optionally first and second derivative) is interpolated by its own
 /// not-a-knot cubic spline; a derivative not given is taken from the spline of the next

@@ -21,7 +21,10 @@ namespace beamsense {
 /// Where one direction's modes come from.
 struct ModeSource {
   enum class Kind { analytic, file } kind = Kind::analytic;
-  int count = 0;
+  int count = 0;  ///< vibration modes (analytic or from the file)
+  /// `static`: static load shapes of the cantilever (CantileverStaticShapes), placed before the
+  /// `count` modes; 0 for none.
+  int static_shapes = 0;
   std::filesystem::path path;  ///< kind == file: a modes YAML (docs/config.md), relative to the config
   /// kind == file: "<config>:<line>: modes.<direction>.path", where a missing file is reported
   /// (by make_modes: the file may be written after the config is read, e.g. by `modes extract`).
