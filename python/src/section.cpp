@@ -562,6 +562,9 @@ void init_section(py::module_& m) {
       .def("shear_coefficients", &SectionAnalysis::shear_coefficients,
            "Energy shear coefficients (k_eta, k_zeta) = ((F^-1)_00 / A, (F^-1)_11 / A), a 2-array (Timoshenko k: "
            "A_s = k A; rectangle with nu = 0: 5/6, circle with nu = 0: 6/7)")
+      .def("classical_shear_coefficients", &SectionAnalysis::classical_shear_coefficients,
+           "The same for the flexure field without Poisson's ratio (nu = 0, from the same solve), a 2-array: the "
+           "classical Timoshenko coefficients (rectangle 5/6, circle 6/7) that AnalysedSection.properties reports")
       // surface points
       .def("surface_coefficients",
            py::overload_cast<double, double, double, double, double>(&SectionAnalysis::surface_coefficients,

@@ -489,3 +489,10 @@ def test_box_closed_form_is_bredt():
     J = 4 * (a * b) ** 2 / (2 * a / 0.001 + 2 * b / 0.001)
     assert box.properties(0.3).torsion_constant == pytest.approx(J, rel=1e-14)
     assert box.on_side("top").g == pytest.approx(J / (2 * a * b * 0.001), rel=1e-14)
+
+
+def test_classical_shear_coefficients_ignore_poisson():
+    wide = beamsense.SectionAnalysis(beamsense.RectangleShape(width=0.1, thickness=0.01), poisson_ratio=0.3,
+                                     mesh_size=0.00125)
+    assert wide.shear_coefficients()[1] < 0.3  # the anticlastic stresses of nu > 0
+    assert rel(wide.classical_shear_coefficients()[1], 5 / 6) < 5e-3

@@ -735,13 +735,7 @@ std::vector<std::pair<double, double>> HollowCircleSection::outline(int count) c
 
 double HollowCircleSection::perimeter() const { return kPi * outer_; }
 
-SectionPoint HollowCircleSection::surface_at_arc(double s) const {
-  const double total = perimeter();
-  s = std::fmod(std::fmod(s, total) + total, total);
-  SectionPoint p = at_angle(s / (0.5 * outer_));
-  p.g = 0.0;
-  return p;
-}
+SectionPoint HollowCircleSection::surface_at_arc(double s) const { return CircleSection(outer_).surface_at_arc(s); }
 
 double HollowCircleSection::arc_position(double eta, double zeta) const {
   return CircleSection(outer_).arc_position(eta, zeta);

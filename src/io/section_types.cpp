@@ -103,15 +103,17 @@ std::shared_ptr<const Section> parse_box(const Value& v) {
   return v.located(form, [&] { return std::make_shared<const BoxSection>(width, height, side, flange); });
 }
 
-SectionPoint place_on_box(const Value& v, const Section& section, bool& placed) {
-  const auto& box = static_cast<const BoxSection&>(section.geometry());
+/// side and offset on a rectangle or a box (Shape::on_side).
+template <class Shape>
+SectionPoint place_on_side(const Value& v, const Section& section, bool& placed) {
+  const auto& shape = static_cast<const Shape&>(section.geometry());
   if (!v.has("side") && !v.has("offset")) return {};
   placed = true;
   const auto side = v.require("side", one_of(enum_names(kRectangleSideNames))).choice(kRectangleSideNames, "side");
   constexpr std::string_view expected = "an offset in m from the middle of the side, within half the side";
   const Value offset_value = v.get("offset");
   const double offset = offset_value.present() ? offset_value.number(expected) : 0.0;
-  return offset_value.located(expected, [&] { return box.on_side(side, offset); });
+  return offset_value.located(expected, [&] { return shape.on_side(side, offset); });
 }
 
 PolygonSection::Loop parse_loop(const Value& v, std::string_view form) {
@@ -164,16 +166,6 @@ std::optional<std::pair<double, double>> tube_tangent(const Section& s, double e
   return std::pair{p.t_eta, p.t_zeta};
 }
 
-SectionPoint place_on_rectangle(const Value& v, const Section& section, bool& placed) {
-  const auto& rect = static_cast<const RectangleSection&>(section.geometry());
-  if (!v.has("side") && !v.has("offset")) return {};
-  placed = true;
-  const auto side = v.require("side", one_of(enum_names(kRectangleSideNames))).choice(kRectangleSideNames, "side");
-  constexpr std::string_view expected = "an offset in m from the middle of the side, within half the side";
-  const Value offset_value = v.get("offset");
-  const double offset = offset_value.present() ? offset_value.number(expected) : 0.0;
-  return offset_value.located(expected, [&] { return rect.on_side(side, offset); });
-}
 
 SectionPoint place_on_airfoil(const Value& v, const Section& section, bool& placed) {
   const auto& naca = static_cast<const NacaSection&>(section.geometry());
@@ -204,14 +196,15 @@ const std::vector<SectionType>& section_types() {
          return std::pair{p.t_eta, p.t_zeta};
        }},
       {"rectangle", parse_rectangle, {"side", "offset"},
-       "side (top|bottom|left|right) and offset (m from the side's middle)", place_on_rectangle, no_tangent},
+       "side (top|bottom|left|right) and offset (m from the side's middle)", place_on_side<RectangleSection>, no_tangent},
       {"naca", parse_naca, {"chord_fraction", "surface"},
        "chord_fraction (0 = leading edge) and surface (upper|lower)", place_on_airfoil, no_tangent},
       {"hollow_circle", parse_hollow_circle, {"angle_deg", "wall"},
        "angle_deg (from +eta toward +zeta) and wall (outer|inner, default outer)", place_on_hollow_circle,
        tube_tangent},
       {"box", parse_box, {"side", "offset"},
-       "side (top|bottom|left|right) and offset (m from the side's middle), on the outer surface", place_on_box,
+       "side (top|bottom|left|right) and offset (m from the side's middle), on the outer surface",
+       place_on_side<BoxSection>,
        no_tangent},
       {"polygon", parse_polygon, {"arc"},
        "arc (m along the outer boundary from its first vertex, counter-clockwise)", place_on_polygon, no_tangent},
