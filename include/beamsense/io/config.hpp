@@ -22,14 +22,14 @@ namespace beamsense {
 struct ModeSource {
   enum class Kind { analytic, file } kind = Kind::analytic;
   int count = 0;  ///< vibration modes (analytic or from the file)
-  /// `static`: static load shapes of the cantilever (CantileverStaticShapes), placed before the
-  /// `count` modes; 0 for none.
-  int static_shapes = 0;
   std::filesystem::path path;  ///< kind == file: a modes YAML (docs/config.md), relative to the config
   /// kind == file: "<config>:<line>: modes.<direction>.path", where a missing file is reported
   /// (by make_modes: the file may be written after the config is read, e.g. by `modes extract`).
   std::string where;
   int line = 0;
+  /// `static`: static load shapes of the cantilever (CantileverStaticShapes), placed before the
+  /// `count` modes; 0 for none. (Last, so that aggregate initialisers written before it stay valid.)
+  int static_shapes = 0;
 };
 
 /// Where a config section's properties and torsion coefficients come from (`section.coefficients`).
