@@ -56,7 +56,9 @@ const Section& require_geometry(const std::shared_ptr<const Section>& geometry) 
 }  // namespace
 
 AnalysedSection::AnalysedSection(std::shared_ptr<const Section> geometry, const SectionAnalysisOptions& options)
-    : geometry_(std::move(geometry)), analysis_(analyse_section(require_geometry(geometry_), options)) {}
+    : geometry_(std::move(geometry)),
+      options_(options),
+      analysis_(analyse_section(require_geometry(geometry_), options)) {}
 
 SectionProperties AnalysedSection::properties(double poisson_ratio) const {
   if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio <= 0.5)) {

@@ -173,9 +173,13 @@ class AnalysedSection final : public Section {
   SectionPoint surface_at_arc(double s) const override { return geometry_->surface_at_arc(s); }
   double arc_position(double eta, double zeta) const override { return geometry_->arc_position(eta, zeta); }
   const SectionAnalysis& analysis() const { return analysis_; }
+  /// The options it was analysed with (mesh.size 0: default_mesh_size of the shape), e.g. for
+  /// `beamsense section` to say which mesh the coefficients come from.
+  const SectionAnalysisOptions& options() const { return options_; }
 
  private:
   std::shared_ptr<const Section> geometry_;
+  SectionAnalysisOptions options_;
   SectionAnalysis analysis_;
 };
 
