@@ -24,21 +24,23 @@ std::string env_or(const char* name, const std::string& fallback) {
 
 }  // namespace
 
-fs::path find_plot_script() {
+fs::path find_script(const std::string& name, const char* env_var) {
   std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("BEAMSENSE_PLOT_SCRIPT"); env && *env) candidates.emplace_back(env);
+  if (const char* env = env_var ? std::getenv(env_var) : nullptr; env && *env) candidates.emplace_back(env);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "beamsense" / "plot_study.py");
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "beamsense" / name);
 #ifdef BEAMSENSE_SOURCE_DIR
-  candidates.push_back(fs::path(BEAMSENSE_SOURCE_DIR) / "scripts" / "plot_study.py");
+  candidates.push_back(fs::path(BEAMSENSE_SOURCE_DIR) / "scripts" / name);
 #endif
   for (const fs::path& p : candidates)
     if (fs::is_regular_file(p, ec)) return p;
   return {};
 }
 
-FigureResult draw_figures(const fs::path& out_dir, const std::vector<std::pair<std::string, fs::path>>& inputs) {
+fs::path find_plot_script() { return find_script("plot_study.py", "BEAMSENSE_PLOT_SCRIPT"); }
+
+FigureResult run_plot_script(const std::string& name, const char* env_var, const std::vector<std::string>& args) {
   FigureResult result;
   const std::string python = env_or("BEAMSENSE_PYTHON", "/usr/bin/python3");
   std::error_code ec;
@@ -47,14 +49,17 @@ FigureResult draw_figures(const fs::path& out_dir, const std::vector<std::pair<s
                                  "set BEAMSENSE_PYTHON)", python);
     return result;
   }
-  const fs::path script = find_plot_script();
+  const fs::path script = find_script(name, env_var);
   if (script.empty()) {
-    result.skipped = "plot_study.py not found (looked in $BEAMSENSE_PLOT_SCRIPT, <prefix>/share/beamsense and the "
-                     "source tree)";
+    result.skipped = fmt::format("{} not found (looked in {}<prefix>/share/beamsense and the source tree)", name,
+                                 env_var ? fmt::format("${}, ", env_var) : std::string());
     return result;
   }
-  std::string command = beamsense::detail::shell_quote(python) + " " + beamsense::detail::shell_quote(script.string()) + " " + beamsense::detail::shell_quote(out_dir.string());
-  for (const auto& [kind, csv] : inputs) command += " " + beamsense::detail::shell_quote(kind + "=" + csv.string());
+  std::string command = beamsense::detail::shell_quote(python) + " " + beamsense::detail::shell_quote(script.string());
+  for (const std::string& arg : args) {
+    command += ' ';
+    command += beamsense::detail::shell_quote(arg);
+  }
   std::FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) {
     result.skipped = fmt::format("could not start {}", python);
@@ -80,6 +85,12 @@ FigureResult draw_figures(const fs::path& out_dir, const std::vector<std::pair<s
   }
   result.drawn = result.skipped.empty();
   return result;
+}
+
+FigureResult draw_figures(const fs::path& out_dir, const std::vector<std::pair<std::string, fs::path>>& inputs) {
+  std::vector<std::string> args{out_dir.string()};
+  for (const auto& [kind, csv] : inputs) args.push_back(kind + "=" + csv.string());
+  return run_plot_script("plot_study.py", "BEAMSENSE_PLOT_SCRIPT", args);
 }
 
 void report_figures(const FigureResult& figures) {
