@@ -104,7 +104,8 @@ set_target_properties(beamsense_cli PROPERTIES OUTPUT_NAME beamsense
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(beamsense_cli PRIVATE beamsense fmt::fmt CLI11::CLI11)
 target_compile_options(beamsense_cli PRIVATE -Wall -Wextra)
-# `study`/`report` figures: scripts/plot_study.py, looked up in share/beamsense, then here.
+# Figures of `study`/`report` (scripts/plot_study.py) and `section` (scripts/plot_section.py):
+# looked up in share/beamsense, then here.
 target_compile_definitions(beamsense_cli PRIVATE BEAMSENSE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # ---- fuzzing (libFuzzer harnesses, docs/fuzzing.md) -----------------------
@@ -131,7 +132,7 @@ install(TARGETS beamsense ${BEAMSENSE_LAYER_TARGETS} EXPORT beamsenseTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS beamsense_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES scripts/plot_study.py DESTINATION ${CMAKE_INSTALL_DATADIR}/beamsense)
+install(FILES scripts/plot_study.py scripts/plot_section.py DESTINATION ${CMAKE_INSTALL_DATADIR}/beamsense)
 install(FILES examples/circular-beam.yaml examples/circular-beam-5-sensors.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/beamsense/examples)
 install(DIRECTORY include/beamsense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

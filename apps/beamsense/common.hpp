@@ -44,6 +44,7 @@ void add_serve(CLI::App& app, Runner& runner);
 void add_replay(CLI::App& app, Runner& runner);
 void add_study(CLI::App& app, Runner& runner);
 void add_report(CLI::App& app, Runner& runner);
+void add_section(CLI::App& app, Runner& runner);
 
 /// Registers a subcommand whose options live in a shared `Options` object: `setup`
 /// adds the options, `run(const Options&)` does the work once the line is parsed.

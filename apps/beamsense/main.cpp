@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   add_replay(app, runner);
   add_study(app, runner);
   add_report(app, runner);
+  add_section(app, runner);
   app.footer(exit_status + "\nRun 'beamsense <command> --help' for a command's options.");
 
   try {
