@@ -1055,4 +1055,169 @@ TEST_F(Cli, MultibladeRefusesMismatchedBladeFilesNamingFileAndRow) {
   EXPECT_TRUE(temporaries().empty());
 }
 
+// ---- beamsense section ------------------------------------------------------------------------
+
+const std::string kPrinceton = BEAMSENSE_SOURCE_DIR "/examples/princeton-beam.yaml";
+
+/// The numbers after the first word of the properties row `symbol` (FE, closed form, FE/closed).
+std::vector<std::string> property_row(const std::string& out, const std::string& symbol) {
+  std::vector<std::string> words = line_starting(out, symbol);
+  EXPECT_GE(words.size(), 4u) << "no row " << symbol << " in\n" << out;
+  words.resize(std::max<std::size_t>(words.size(), 4));
+  return {words[1], words[2], words[3]};
+}
+
+double cell_value(const Table& t, std::size_t row, const std::string& name) { return std::stod(t.at(row).at(column(t, name))); }
+
+/// The example config's text with `replace` put in place of the first `what`.
+std::string edited_example(const std::string& what, const std::string& replace) {
+  std::string text = read_text(kExample);
+  const std::size_t at = text.find(what);
+  EXPECT_NE(at, std::string::npos) << what;
+  return text.replace(at, what.size(), replace);
+}
+
+bool has_matplotlib() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") == 0;
+}
+
+TEST_F(Cli, SectionOfTheCircleHasThePolarJAndGEqualToTheRadius) {
+  const Result r = run_expect(fmt::format("section --config '{}' --csv S.csv", kExample), 0);
+  constexpr double d = 0.0725, R = d / 2, pi = 3.14159265358979323846;
+  const std::vector<std::string> J = property_row(r.out, "J");
+  EXPECT_NEAR(std::stod(J[0]), pi * d * d * d * d / 32, 1e-4 * pi * d * d * d * d / 32) << r.out;
+  EXPECT_NE(r.out.find("coefficients: numerical"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("circle, diameter d = 0.0725 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote S.csv"), std::string::npos) << r.out;
+
+  // Every sensor: FE g = R; the model's g is the FE g; the closed form is R as well. h against
+  // Timoshenko & Goodier's flexure field of the circle (nu from E, G): on the surface at angle a,
+  // tau . t = (1 + 2 nu) / ((1 + nu) pi R^2) (t . direction of V) per newton.
+  const Table t = read_table(path("S.csv"));
+  ASSERT_EQ(t.size(), 4u) << read_text(path("S.csv"));
+  EXPECT_EQ(t[1][0], "sg1");
+  EXPECT_EQ(t[2][0], "sg2");
+  EXPECT_EQ(t[3][0], "fo1");
+  EXPECT_EQ(t[3][1], "fbg");
+  const double G = 26.9e9, nu = 71.7e9 / (2 * G) - 1, peak = (1 + 2 * nu) / ((1 + nu) * pi * R * R * G);
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    EXPECT_NEAR(cell_value(t, i, "g_fe"), R, 1e-9 * R) << t[i][0];
+    EXPECT_NEAR(cell_value(t, i, "g_model"), R, 1e-9 * R) << t[i][0];
+    EXPECT_NEAR(cell_value(t, i, "g_closed_form"), R, 1e-12 * R) << t[i][0];
+    const double t_eta = cell_value(t, i, "t_eta"), t_zeta = cell_value(t, i, "t_zeta");
+    EXPECT_NEAR(cell_value(t, i, "h_eta"), peak * t_eta, 1e-2 * peak) << t[i][0];
+    EXPECT_NEAR(cell_value(t, i, "h_zeta"), peak * t_zeta, 1e-2 * peak) << t[i][0];
+    EXPECT_NEAR(cell_value(t, i, "eta_centroid"), cell_value(t, i, "eta"), 1e-12) << t[i][0];
+  }
+  EXPECT_NEAR(cell_value(t, 1, "zeta"), R, 1e-12);  // sg1 at 90 deg
+}
+
+TEST_F(Cli, SectionOfTheRectangleHasTheSaintVenantGAtTheMiddleOfTheLongSide) {
+  const Result r = run_expect(fmt::format("section --config '{}' --csv S.csv", kPrinceton), 0);
+  // Timoshenko & Goodier sec. 109: the largest shear stress, at the middle of the long side b,
+  // is G phi' t k with k = 1 - 8/pi^2 sum_{n odd} 1 / (n^2 cosh(n pi b / (2 t))), t the short side.
+  constexpr double b = 0.0127, th = 0.003175, pi = 3.14159265358979323846;
+  double sum = 0;
+  for (int n = 1; n < 200; n += 2) sum += 1.0 / (n * n * std::cosh(n * pi * b / (2 * th)));
+  const double g = th * (1 - 8 / (pi * pi) * sum);
+  const Table t = read_table(path("S.csv"));
+  ASSERT_GE(t.size(), 2u);
+  ASSERT_EQ(t[1][0], "sg1");  // side: top, offset 0
+  EXPECT_NEAR(cell_value(t, 1, "eta"), 0.0, 1e-12);
+  EXPECT_NEAR(cell_value(t, 1, "zeta"), th / 2, 1e-12);
+  EXPECT_NEAR(cell_value(t, 1, "g_fe"), g, 5e-3 * g) << r.out;
+  EXPECT_NEAR(cell_value(t, 1, "g_closed_form"), g, 1e-9 * g);
+  // J: FE against the series of the closed form, and their printed ratio.
+  const std::vector<std::string> J = property_row(r.out, "J");
+  EXPECT_NEAR(std::stod(J[0]) / std::stod(J[1]), 1.0, 5e-3) << r.out;
+  EXPECT_NEAR(std::stod(J[2]), std::stod(J[0]) / std::stod(J[1]), 1e-5) << r.out;
+}
+
+TEST_F(Cli, SectionWithClosedFormCoefficientsStillAnalysesAndPrintsTheRatio) {
+  write_text(path("closed.yaml"), edited_example("  diameter: 0.0725", "  diameter: 0.0725\n  coefficients: closed_form"));
+  const Result r = run_expect("section --config closed.yaml --csv S.csv", 0);
+  EXPECT_NE(r.out.find("coefficients: closed_form"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FE/closed"), std::string::npos) << r.out;
+  constexpr double d = 0.0725, pi = 3.14159265358979323846, J_exact = pi * d * d * d * d / 32;
+  const std::vector<std::string> J = property_row(r.out, "J");
+  EXPECT_NEAR(std::stod(J[0]), J_exact, 1e-4 * J_exact) << r.out;
+  EXPECT_NEAR(std::stod(J[1]), J_exact, 1e-5 * J_exact) << r.out;  // printed to 6 digits
+  ASSERT_NE(J[2], "-") << r.out;
+  EXPECT_NEAR(std::stod(J[2]), std::stod(J[0]) / std::stod(J[1]), 2e-6) << r.out;
+  EXPECT_NEAR(std::stod(J[2]), 1.0, 1e-4) << r.out;
+  // The model's g is the closed form's (R exactly).
+  const Table t = read_table(path("S.csv"));
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_EQ(cell_value(t, i, "g_model"), d / 2) << t[i][0];
+}
+
+TEST_F(Cli, SectionWithoutMaterialSaysThatHNeedsGAndShowsAGivenG) {
+  const std::string material = "material:               # aluminium 7075 (used by simulate)\n  E: 71.7e9             # Pa\n  G: 26.9e9             # Pa\n";
+  std::string text = edited_example(material, "");
+  const std::string sg1 = "{id: sg1, kind: rosette, angle_deg: 90}";
+  ASSERT_NE(text.find(sg1), std::string::npos);
+  text.replace(text.find(sg1), sg1.size(), "{id: sg1, kind: rosette, angle_deg: 90, g: 0.03}");
+  write_text(path("bare.yaml"), text);
+  const Result r = run_expect("section --config bare.yaml --csv S.csv", 0);
+  EXPECT_NE(r.out.find("h needs the shear modulus G"), std::string::npos) << r.out;
+  const std::vector<std::string> row = line_starting(r.out, "sg2");
+  ASSERT_GE(row.size(), 11u) << r.out;
+  EXPECT_EQ(row[9], "-") << r.out;
+  EXPECT_EQ(row[10], "-") << r.out;
+  const Table t = read_table(path("S.csv"));
+  EXPECT_EQ(t.at(2).at(column(t, "h_eta")), "nan");
+  EXPECT_NEAR(cell_value(t, 2, "g_fe"), 0.0725 / 2, 1e-9);
+  // sg1's g is given in the config: the model uses it, the FE and closed-form columns are R.
+  EXPECT_EQ(cell_value(t, 1, "g_model"), 0.03);
+  EXPECT_NEAR(cell_value(t, 1, "g_fe"), 0.0725 / 2, 1e-9);
+  EXPECT_NEAR(cell_value(t, 1, "g_closed_form"), 0.0725 / 2, 1e-12);
+}
+
+TEST_F(Cli, SectionFigureIsAPng) {
+  const Result r = run_expect(fmt::format("section --config '{}' --figure F.png", kPrinceton), 0);
+  if (!has_matplotlib()) {
+    std::printf("[ SKIPPED  ] the figure's PNG: /usr/bin/python3 has no matplotlib or numpy (apt-get install "
+                "python3-matplotlib python3-numpy)\n");
+    EXPECT_NE(r.out.find("figure skipped:"), std::string::npos) << r.out;
+    return;
+  }
+  EXPECT_NE(r.out.find("figure: F.png"), std::string::npos) << r.out << r.err;
+  const std::string png = read_text(path("F.png"));
+  ASSERT_GE(png.size(), 8u) << r.out << r.err;
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GT(png.size(), 20000u);  // two panels with colour, not an empty canvas
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename(), "F.png") << e.path();
+}
+
+TEST_F(Cli, SectionFigureWithoutPythonIsSkippedNotFailed) {
+  const Result r = run(fmt::format("section --config '{}' --figure F.png", kExample), "BEAMSENSE_PYTHON=/nonexistent/python3 ");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("figure skipped: /nonexistent/python3 not found"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("F.png")));
+}
+
+TEST_F(Cli, SectionErrorsNameTheConfigOrThePath) {
+  Result r = run_expect("section --config absent.yaml", 2);
+  EXPECT_NE(r.err.find("beamsense: error: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("absent.yaml"), std::string::npos) << r.err;
+  write_text(path("bad.yaml"), edited_example("  diameter: 0.0725", "  diameter: -1"));
+  r = run_expect("section --config bad.yaml", 2);
+  EXPECT_NE(r.err.find("beamsense: error: bad.yaml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("diameter"), std::string::npos) << r.err;
+
+  r = run_expect(fmt::format("section --config '{}' --csv nodir/S.csv", kExample), 2);
+  EXPECT_NE(r.err.find("beamsense: error: nodir/S.csv"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");  // refused before anything is printed
+  r = run_expect(fmt::format("section --config '{}' --figure nodir/F.png", kExample), 2);
+  EXPECT_NE(r.err.find("beamsense: error: --figure nodir/F.png: the directory nodir does not exist"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out, "");
+  r = run_expect(fmt::format("section --config '{}' --figure F.svg", kExample), 2);
+  EXPECT_NE(r.err.find("--figure F.svg: expected a file name ending in .png"), std::string::npos) << r.err;
+  EXPECT_TRUE(temporaries().empty());
+  r = run("section");
+  EXPECT_GE(r.status, 100) << r.err;
+  EXPECT_NE(r.err.find("--config"), std::string::npos) << r.err;
+}
+
 }  // namespace
