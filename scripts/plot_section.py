@@ -177,14 +177,15 @@ def main():
     cell = span / 16
     pick = pick_arrows(ey, ez, span, count=16)
     if len(pick):
+        # Arrows of one length (0.7 of a grid cell) give the direction; the colour gives |tau|.
+        # Points of (near) zero stress get none.
         u, v = ety[pick], etz[pick]
         length = np.hypot(u, v)
-        # Arrow length: the 95th percentile of the shown stresses is 0.8 of a grid cell; longer
-        # ones are capped at 1.3 cells so that they stay inside the section.
-        ref = float(np.percentile(length, 95)) or 1.0
-        factor = 0.8 * cell / ref * np.minimum(1.0, 1.3 * ref / (0.8 * np.maximum(length, 1e-300)))
-        ax_t.quiver(ey[pick] * MM, ez[pick] * MM, u * factor * MM, v * factor * MM, angles="xy", scale_units="xy",
-                    scale=1.0, color="w", edgecolor="k", linewidth=0.4, pivot="middle", width=0.005, zorder=4)
+        keep = length > 1e-3 * max(float(np.max(length)), 1e-300)
+        factor = 0.7 * cell / np.maximum(length, 1e-300)
+        ax_t.quiver(ey[pick][keep] * MM, ez[pick][keep] * MM, (u * factor)[keep] * MM, (v * factor)[keep] * MM,
+                    angles="xy", scale_units="xy", scale=1.0, color="w", edgecolor="k", linewidth=0.4,
+                    pivot="middle", width=0.004, zorder=4)
     ax_t.set_title("(b) shear stress of V_zeta = 1 N (flapwise)\nthrough the flexural centre: |tau| and direction")
 
     for ax in (ax_w, ax_t):
