@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -336,7 +337,8 @@ Eigen::Matrix2d SectionAnalysis::second_moments_centroid() const { return impl_-
 PrincipalAxes SectionAnalysis::principal_axes() const {
   const Mat2& I = impl_->I_centroid;
   PrincipalAxes p;
-  p.angle = 0.5 * std::atan2(2 * I(0, 1), I(0, 0) - I(1, 1));  // in (-pi/2, pi/2]
+  p.angle = 0.5 * std::atan2(2 * I(0, 1), I(0, 0) - I(1, 1));  // in [-pi/2, pi/2]
+  if (p.angle <= -0.5 * std::numbers::pi) p.angle += std::numbers::pi;  // atan2(-0.0, <0) = -pi
   const Vec2 u(std::cos(p.angle), std::sin(p.angle)), v(-u.y(), u.x());
   p.moment_1 = u.dot(I * u);
   p.moment_2 = v.dot(I * v);

@@ -364,6 +364,22 @@ TEST(SectionAnalysis, AdapterForTheNewSectionsOfGeometry) {
 
 // ---- principal axes, adapter, NACA --------------------------------------------------------------
 
+TEST(SectionAnalysis, PrincipalAngleStaysInItsRangeForTallSymmetricSections) {
+  // Symmetric tall sections: the product moment is +-0 or round-off, axis 1 along zeta; the
+  // angle must be +pi/2 (or within round-off of it), never -pi/2 (atan2(-0.0, x < 0) = -pi).
+  const PolygonShape channel{{{0.0, -0.05}, {0.025, -0.05}, {0.025, -0.048}, {0.002, -0.048}, {0.002, 0.048},
+                              {0.025, 0.048}, {0.025, 0.05}, {0.0, 0.05}},
+                             {}};
+  for (const SectionShape& shape : {SectionShape{RectangleShape{0.01, 0.05}}, SectionShape{BoxShape{0.02, 0.06, 0.002, 0.002}},
+                                    SectionShape{channel}}) {
+    const PrincipalAxes p = SectionAnalysis(shape, opts(0.001)).principal_axes();
+    EXPECT_GT(p.angle, -0.5 * kPi);
+    EXPECT_LE(p.angle, 0.5 * kPi);
+    EXPECT_NEAR(std::abs(p.angle), 0.5 * kPi, 1e-6);
+    EXPECT_GE(p.moment_1, p.moment_2);
+  }
+}
+
 TEST(SectionAnalysis, PrincipalAxesOfATurnedRectangle) {
   const double W = 0.06, T = 0.02, a = 0.5;  // turned by 0.5 rad
   PolygonShape p;
