@@ -248,7 +248,7 @@ std::shared_ptr<const Section> parse_section(const Value& v, double poisson_rati
   SectionAnalysisOptions options;
   options.poisson_ratio = poisson_ratio;
   if (mesh.present()) options.mesh.size = v.positive("mesh_size", mesh_form);
-  return v.located("a section the cross-section analysis can mesh (docs/section.md)", [&] {
+  return (mesh.present() ? mesh : v).located("a section the cross-section analysis can mesh (docs/section.md)", [&] {
     return std::make_shared<const AnalysedSection>(std::move(geometry), options);
   });
 }

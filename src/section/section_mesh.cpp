@@ -20,6 +20,8 @@
 #include <sstream>
 #include <string>
 #include <unordered_map>
+
+#include <Eigen/Geometry>
 #include <utility>
 
 #include <Eigen/LU>
@@ -667,6 +669,53 @@ double default_mesh_size(const SectionShape& shape) {
       shape);
 }
 
+namespace {
+/// Refuses a mesh estimated above `max_elements` (MeshOptions::max_elements): quads of the
+/// size over the area (a polygon's bounding box), the wall layers along the boundary, two
+/// elements per polygon vertex. Within a factor 3 of the mesh made (section_mesh_test).
+void check_mesh_estimate(const SectionShape& shape, double size, int layers, int max_elements) {
+  constexpr double pi = 3.14159265358979323846;
+  double area = 0.0, perimeter = 0.0, vertices = 0.0;
+  std::visit(Overloaded{
+                 [&](const CircleShape& s) { area = pi * s.diameter * s.diameter / 4, perimeter = pi * s.diameter; },
+                 [&](const HollowCircleShape& s) {
+                   area = pi * (s.outer_diameter * s.outer_diameter - s.inner_diameter * s.inner_diameter) / 4;
+                   perimeter = pi * (s.outer_diameter + s.inner_diameter);
+                 },
+                 [&](const RectangleShape& s) { area = s.width * s.thickness, perimeter = 2 * (s.width + s.thickness); },
+                 [&](const BoxShape& s) {
+                   const double w = s.width - 2 * s.side_wall, h = s.height - 2 * s.flange_wall;
+                   area = s.width * s.height - w * h;
+                   perimeter = 2 * (s.width + s.height + w + h);
+                 },
+                 [&](const NacaShape& s) { area = 0.3 * s.chord * s.chord, perimeter = 2.1 * s.chord; },
+                 [&](const PolygonShape& s) {
+                   Eigen::AlignedBox2d box;
+                   const auto add = [&](const std::vector<Vec2>& loop) {
+                     for (std::size_t i = 0; i < loop.size(); ++i) {
+                       box.extend(loop[i]);
+                       perimeter += (loop[(i + 1) % loop.size()] - loop[i]).norm();
+                     }
+                     vertices += static_cast<double>(loop.size());
+                   };
+                   add(s.outer);
+                   for (const auto& h : s.holes) add(h);
+                   area = box.isEmpty() ? 0.0 : box.volume();
+                 },
+             },
+             shape);
+  // A bad shape (negative or non-finite sizes) is left to its own check, which names it.
+  if (!(std::isfinite(area) && std::isfinite(perimeter) && area > 0.0 && perimeter > 0.0)) return;
+  // Walls: `layers` rows of two triangles along half the boundary (a wall has two faces).
+  const double estimate = std::max(2.0 * area / (size * size) + layers * perimeter / size, 2.0 * vertices);
+  if (!(estimate <= max_elements)) {  // NaN (non-finite sizes) is refused too
+    throw InputError("mesh size = " + num(size) + " m gives about " + num(std::round(estimate)) +
+                     " elements, more than the limit of " + std::to_string(max_elements) +
+                     ": expected a larger mesh size (MeshOptions::max_elements)");
+  }
+}
+}  // namespace
+
 SectionMesh mesh_section(const SectionShape& shape, const MeshOptions& options) {
   if (!(std::isfinite(options.size) && options.size >= 0.0)) {
     throw InputError("mesh size = " + num(options.size) + ": expected a finite value > 0 [m] (or 0 for the default)");
@@ -676,6 +725,7 @@ SectionMesh mesh_section(const SectionShape& shape, const MeshOptions& options) 
   }
   const double size = options.size > 0.0 ? options.size : default_mesh_size(shape);
   const int layers = options.min_layers;
+  check_mesh_estimate(shape, size, layers, options.max_elements);
   return std::visit(
       Overloaded{
           [&](const CircleShape& s) {

@@ -410,6 +410,9 @@ TEST(ConfigSections, Errors) {
   EXPECT_EQ(error_of(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  mesh_size: -1\n")),
             "test.yaml:7: section.mesh_size: -1 is out of range; expected the target element size of the section "
             "analysis in m (a number > 0)");
+  EXPECT_EQ(error_of(with("  diameter: 0.0725\n", "  diameter: 0.0725\n  mesh_size: 1e-5\n")),
+            "test.yaml:7: section.mesh_size: mesh size = 1e-05 m gives about 8.26105e+07 elements, more than the limit "
+            "of 100000: expected a larger mesh size (MeshOptions::max_elements)");
   const std::string bow_tie = "  type: polygon\n  points: [[0.01, -0.01], [-0.01, 0.01], [0.01, 0.01], [-0.005, -0.01]]\n";
   const std::string crossed = error_of(on_section(bow_tie, by_arc));
   EXPECT_EQ(crossed.rfind("test.yaml:4: section: ", 0), 0u) << crossed;

@@ -1,6 +1,9 @@
 // Meshes of section_mesh.hpp: areas, orientation, boundary, element quality, mesh-size control.
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -94,3 +97,47 @@ TEST(SectionMesh, DefaultSize) {
   const SectionMesh m = mesh_section(RectangleShape{0.08, 0.08});
   EXPECT_EQ(m.elements.size(), 2u * 8 * 8);
 }
+
+namespace beamsense {
+namespace {
+
+TEST(SectionMesh, ElementLimitRefusesTinySizesAndHugePolygonsBeforeMeshing) {
+  // The estimate is checked against the meshes actually made (within a factor 3 either way),
+  // then the limit: a size that would give too many elements is refused, the message says why.
+  const std::vector<std::pair<SectionShape, double>> cases{
+      {CircleShape{0.05}, 0.002},
+      {HollowCircleShape{0.1, 0.09}, 0.002},
+      {RectangleShape{0.05, 0.01}, 0.001},
+      {BoxShape{0.1, 0.06, 0.002, 0.002}, 0.002},
+      {NacaShape{"0012", 0.3, 0.25}, 0.005},
+      {PolygonShape{{{0, 0}, {0.04, 0}, {0.04, 0.02}, {0, 0.02}}, {}}, 0.002}};
+  for (const auto& [shape, size] : cases) {
+    MeshOptions o;
+    o.size = size;
+    const auto made = static_cast<double>(mesh_section(shape, o).elements.size());
+    o.max_elements = static_cast<int>(made / 3);  // the estimate is above a third of the mesh
+    EXPECT_THROW(mesh_section(shape, o), InputError) << made;
+    o.max_elements = static_cast<int>(3 * made);  // and below three times it
+    EXPECT_NO_THROW(mesh_section(shape, o)) << made;
+  }
+  MeshOptions tiny;
+  tiny.size = 1e-7;
+  try {
+    mesh_section(CircleShape{0.05}, tiny);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 100000"), std::string::npos) << e.what();
+  }
+  // A polygon of 60000 vertices is refused whatever the size (two elements per vertex at least).
+  PolygonShape many;
+  for (int i = 0; i < 60000; ++i) {
+    const double a = 2 * std::numbers::pi * i / 60000;
+    many.outer.emplace_back(std::cos(a), std::sin(a));
+  }
+  MeshOptions coarse;
+  coarse.size = 0.5;
+  EXPECT_THROW(mesh_section(many, coarse), InputError);
+}
+
+}  // namespace
+}  // namespace beamsense

@@ -79,6 +79,12 @@ struct MeshOptions {
   double size = 0.0;
   /// Least number of element layers through a wall (box, hollow circle, airfoil thickness).
   int min_layers = 2;
+  /// The largest mesh made: a shape whose estimated element count (2 area / size^2 plus the
+  /// wall layers along the boundary, or two per polygon vertex) exceeds it is refused before
+  /// meshing, so that a tiny `mesh_size` or a huge polygon cannot exhaust memory or time.
+  /// Near the limit, a 96720-element rectangle was meshed and analysed in 2.9 s with a 318 MB
+  /// peak for the whole process (docs/section.md, "Limits").
+  int max_elements = 100000;
 };
 
 /// A mesh of 6-node triangles. Node order per element: corners 0, 1, 2 counter-clockwise, then
