@@ -30,6 +30,9 @@ if(BEAMSENSE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
+  # libFuzzer's convention: smaller resource limits (io/limits.hpp), so that an input at a
+  # limit stays within the harness's 10 s timeout under the sanitizers.
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

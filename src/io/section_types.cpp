@@ -7,6 +7,7 @@
 
 #include "beamsense/core/error.hpp"
 #include "beamsense/io/config.hpp"
+#include "beamsense/io/limits.hpp"
 #include "beamsense/io/text.hpp"
 #include "beamsense/section/section_analysis.hpp"
 
@@ -247,6 +248,7 @@ std::shared_ptr<const Section> parse_section(const Value& v, double poisson_rati
   }
   SectionAnalysisOptions options;
   options.poisson_ratio = poisson_ratio;
+  options.mesh.max_elements = limits::max_section_elements;
   if (mesh.present()) options.mesh.size = v.positive("mesh_size", mesh_form);
   return (mesh.present() ? mesh : v).located("a section the cross-section analysis can mesh (docs/section.md)", [&] {
     return std::make_shared<const AnalysedSection>(std::move(geometry), options);

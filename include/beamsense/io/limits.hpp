@@ -27,5 +27,13 @@ inline constexpr std::size_t max_fe_file_bytes = std::size_t{1} << 30;  // 1 GiB
 inline constexpr int max_yaml_depth = 64;
 /// Characters of an input quoted in an error message (then "...").
 inline constexpr std::size_t max_quoted_chars = 60;
+/// Elements of a config section's cross-section analysis (estimated before meshing:
+/// MeshOptions::max_elements). The fuzz build's is smaller, so that a config at the limit is
+/// analysed within its harness's timeout under the sanitizers (docs/fuzzing.md).
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+inline constexpr int max_section_elements = 5000;
+#else
+inline constexpr int max_section_elements = 100000;
+#endif
 
 }  // namespace beamsense::limits
