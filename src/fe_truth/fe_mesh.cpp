@@ -63,7 +63,7 @@ class SectionBuilder {
     return i;
   }
 
-  SectionMesh finish() {
+  QuadSectionMesh finish() {
     mesh_.corner.assign(mesh_.nodes.size(), false);
     for (const auto& q : mesh_.quads)
       for (int k = 0; k < 4; ++k) mesh_.corner[static_cast<std::size_t>(q[k])] = true;
@@ -82,7 +82,7 @@ class SectionBuilder {
   }
 
   double tolerance_;
-  SectionMesh mesh_;
+  QuadSectionMesh mesh_;
   std::map<std::pair<long long, long long>, int> index_;
 };
 
@@ -91,7 +91,7 @@ void require_count(int value, int minimum, const char* what) {
     throw InputError(fmt::format("mesh: {} = {}: expected at least {}", what, value, minimum));
 }
 
-SectionMesh mesh_rectangle(const RectangleSection& rect, const MeshSpec& spec) {
+QuadSectionMesh mesh_rectangle(const RectangleSection& rect, const MeshSpec& spec) {
   require_count(spec.across_a, 1, "elements across the width");
   require_count(spec.across_b, 1, "elements through the thickness");
   const double a = 0.5 * rect.width(), b = 0.5 * rect.thickness();
@@ -103,7 +103,7 @@ SectionMesh mesh_rectangle(const RectangleSection& rect, const MeshSpec& spec) {
 
 /// O-grid: a square core (corners at 0.45 R ... see below) with across_a/... elements per side
 /// and four blocks between its sides and the circle, across_b layers each.
-SectionMesh mesh_circle(const CircleSection& circle, const MeshSpec& spec) {
+QuadSectionMesh mesh_circle(const CircleSection& circle, const MeshSpec& spec) {
   require_count(spec.across_a, 2, "elements per quarter circumference");
   require_count(spec.across_b, 1, "radial layers");
   const double R = 0.5 * circle.diameter();
@@ -129,7 +129,7 @@ SectionMesh mesh_circle(const CircleSection& circle, const MeshSpec& spec) {
 /// into second-order incomplete quadrilaterals (Mesh.ElementOrder 2, Mesh.SecondOrderIncomplete,
 /// Mesh.SubdivisionAlgorithm 1 = all quadrilaterals; gmsh reference manual, "Mesh options"),
 /// written as MSH 2.2 ASCII ($Nodes, $Elements; element type 16 = 8-node quadrangle).
-SectionMesh mesh_naca(const NacaSection& naca, const MeshSpec& spec, const std::filesystem::path& scratch) {
+QuadSectionMesh mesh_naca(const NacaSection& naca, const MeshSpec& spec, const std::filesystem::path& scratch) {
   require_count(spec.across_a, 4, "elements along each surface");
   if (scratch.empty()) throw InputError("mesh: a NACA section needs a scratch directory for gmsh");
   std::filesystem::create_directories(scratch);
@@ -222,10 +222,10 @@ SectionMesh mesh_naca(const NacaSection& naca, const MeshSpec& spec, const std::
     }
     builder.add_quad(local);
   }
-  SectionMesh mesh = builder.finish();
+  QuadSectionMesh mesh = builder.finish();
   // Drop nodes no quad uses (gmsh's geometry points).
   std::vector<int> used(mesh.nodes.size(), -1);
-  SectionMesh out;
+  QuadSectionMesh out;
   for (auto& q : mesh.quads)
     for (int& v : q) {
       if (used[static_cast<std::size_t>(v)] < 0) {
@@ -287,7 +287,7 @@ MeshSpec naca_preset(const Section&, int level) {
 struct Mesher {
   std::string_view type;  ///< Section::type()
   MeshSpec (*preset)(const Section&, int level);  ///< level 0, 1, 2: coarse, medium, fine
-  SectionMesh (*mesh)(const Section&, const MeshSpec&, const std::filesystem::path& scratch);
+  QuadSectionMesh (*mesh)(const Section&, const MeshSpec&, const std::filesystem::path& scratch);
 };
 
 const Mesher& mesher_of(const Section& section) {
@@ -321,11 +321,11 @@ MeshSpec mesh_preset(const Section& section, MeshDensity density) {
   return mesher_of(section).preset(section, level);
 }
 
-SectionMesh mesh_section(const Section& section, const MeshSpec& spec, const std::filesystem::path& scratch) {
+QuadSectionMesh mesh_section(const Section& section, const MeshSpec& spec, const std::filesystem::path& scratch) {
   return mesher_of(section).mesh(section, spec, scratch);
 }
 
-SolidMesh extrude_section(const SectionMesh& section, const Beam& beam, int axial_elements,
+SolidMesh extrude_section(const QuadSectionMesh& section, const Beam& beam, int axial_elements,
                           const std::vector<double>& breaks) {
   require_count(axial_elements, 1, "elements along the span");
   const double L = beam.length;
@@ -400,7 +400,7 @@ double min_jacobian(const SolidMesh& mesh) {
   return worst;
 }
 
-SectionProperties section_mesh_properties(const SectionMesh& mesh) {
+SectionProperties section_mesh_properties(const QuadSectionMesh& mesh) {
   SectionProperties p;
   double sy = 0.0, sz = 0.0;
   Eigen::Matrix<double, 8, 1> N;

@@ -47,7 +47,7 @@ constexpr double kW = 0.0127, kT = 0.003175, kL = 0.508;  // the Princeton beam
 
 TEST(FeMesh, RectangleSectionMatchesTheExactProperties) {
   const RectangleSection rect(kW, kT);
-  const SectionMesh mesh = mesh_section(rect, MeshSpec{10, 4, 2});
+  const QuadSectionMesh mesh = mesh_section(rect, MeshSpec{10, 4, 2});
   // (2a+1)(2b+1) grid points minus the a*b quad centres.
   EXPECT_EQ(mesh.nodes.size(), 9u * 5u - 4u * 2u);
   EXPECT_EQ(mesh.quads.size(), 8u);
@@ -61,7 +61,7 @@ TEST(FeMesh, RectangleSectionMatchesTheExactProperties) {
 TEST(FeMesh, CircleOGridMatchesTheCircle) {
   const double d = 0.0725, R = d / 2;
   const CircleSection circle(d);
-  const SectionMesh mesh = mesh_section(circle, MeshSpec{10, 3, 2});
+  const QuadSectionMesh mesh = mesh_section(circle, MeshSpec{10, 3, 2});
   // Core 3 x 3 quads and 4 ring blocks of 3 x 2: 9 + 24 quads.
   EXPECT_EQ(mesh.quads.size(), 33u);
   const SectionProperties m = section_mesh_properties(mesh);
@@ -77,7 +77,7 @@ TEST(FeMesh, NacaSectionFromGmshMatchesTheAirfoil) {
   if (std::system("command -v gmsh > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
   const NacaSection naca("0012", 0.1, 0.25);
   const fs::path dir = scratch("naca");
-  const SectionMesh mesh = mesh_section(naca, MeshSpec{10, 8, 1}, dir);
+  const QuadSectionMesh mesh = mesh_section(naca, MeshSpec{10, 8, 1}, dir);
   const SectionProperties exact = naca.properties(0.33);
   const SectionProperties m = section_mesh_properties(mesh);
   EXPECT_NEAR(m.area / exact.area, 1.0, 0.005);
@@ -89,7 +89,7 @@ TEST(FeMesh, NacaSectionFromGmshMatchesTheAirfoil) {
 
 TEST(FeMesh, ExtrusionHasBreaksAsSectionsAndPositiveJacobians) {
   const RectangleSection rect(kW, kT);
-  const SectionMesh sec = mesh_section(rect, MeshSpec{10, 4, 2});
+  const QuadSectionMesh sec = mesh_section(rect, MeshSpec{10, 4, 2});
   Beam beam{kL, Twist::linear(0.0, 0.6, kL)};  // a twisted blade: 34 deg over the span
   const SolidMesh mesh = extrude_section(sec, beam, 10, {0.05, 0.15, 0.25, 0.35, 0.45});
   for (const double x : {0.0, 0.05, 0.15, 0.25, 0.35, 0.45, kL}) EXPECT_NO_THROW(level_at(mesh, x)) << x;

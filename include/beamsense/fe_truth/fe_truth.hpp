@@ -46,7 +46,7 @@ MeshSpec mesh_preset(const Section& section, MeshDensity density);
 
 /// A 2D mesh of a cross-section with 8-node quadrilaterals (corners counter-clockwise, then
 /// the mid-side nodes 1-2, 2-3, 3-4, 4-1), in the section frame (eta, zeta) [m].
-struct SectionMesh {
+struct QuadSectionMesh {
   std::vector<Eigen::Vector2d> nodes;
   std::vector<std::array<int, 8>> quads;  ///< 0-based node indices
   std::vector<bool> corner;               ///< node is a corner of some quad
@@ -55,12 +55,12 @@ struct SectionMesh {
 /// Meshes a circle (O-grid: a square core and four curved blocks), a rectangle (structured) or a
 /// NACA airfoil (gmsh, recombined quadrilaterals; needs `gmsh` on PATH, run in `scratch`).
 /// @throws InputError for a spec with too few elements, or a failed gmsh run (its message)
-SectionMesh mesh_section(const Section& section, const MeshSpec& spec,
+QuadSectionMesh mesh_section(const Section& section, const MeshSpec& spec,
                          const std::filesystem::path& scratch = {});
 
 /// A 3D solid mesh of 20-node hexahedra, nodes in the FE frame (x = xi, y = Y, z = Z) [m].
 struct SolidMesh {
-  SectionMesh section;                      ///< the mesh extruded
+  QuadSectionMesh section;                      ///< the mesh extruded
   std::vector<Eigen::Vector3d> nodes;       ///< reference positions
   std::vector<std::array<int, 20>> elements;  ///< 0-based, CalculiX C3D20 node order
   std::vector<double> levels;               ///< element boundaries along the span, 0 ... L
@@ -76,7 +76,7 @@ struct SolidMesh {
 /// about L/spec.axial, refined so that every position of `breaks` is a boundary; the
 /// section is rotated by the built-in twist theta(xi) at every node.
 /// @throws InputError for break points outside (0, L]
-SolidMesh extrude_section(const SectionMesh& section, const Beam& beam, int axial_elements,
+SolidMesh extrude_section(const QuadSectionMesh& section, const Beam& beam, int axial_elements,
                           const std::vector<double>& breaks);
 
 /// Smallest determinant of the Jacobian of every element at its 27 Gauss points [m^3]
@@ -84,7 +84,7 @@ SolidMesh extrude_section(const SectionMesh& section, const Beam& beam, int axia
 double min_jacobian(const SolidMesh& mesh);
 
 /// Area and second moments of a section mesh, integrated with 3x3 Gauss points.
-SectionProperties section_mesh_properties(const SectionMesh& mesh);
+SectionProperties section_mesh_properties(const QuadSectionMesh& mesh);
 
 // ---- analysis cases and the deck --------------------------------------------------------
 
