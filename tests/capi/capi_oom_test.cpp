@@ -9,6 +9,7 @@
 // inserter catches a bad_alloc and stops copying, so a failed allocation there gave a
 // truncated text ("the file is empty", a missing key, or a model without the config's
 // output points and status BEAMSENSE_OK); read_text now reads with exceptions on.
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -50,15 +51,31 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
-/// The config as text, for creation from a string.
-std::string config_text() {
+/// The config as text, for creation from a string; `closed_form`: with the section's closed-form
+/// coefficients, so that the cross-section analysis (thousands of allocations, each failing in
+/// turn would make this test quadratic in them) is left to the sampled test below.
+std::string config_text(bool closed_form = true) {
   std::FILE* f = std::fopen(kConfig, "rb");
   std::string text;
   if (f == nullptr) return text;
   char buffer[4096];
   for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, n);
   std::fclose(f);
+  const std::string key = "  diameter: 0.0725";
+  if (closed_form && text.find(key) != std::string::npos)
+    text.insert(text.find(key), "  coefficients: closed_form\n");
   return text;
+}
+
+/// The closed-form config written to a file, for creation from a file.
+std::string closed_form_config_file() {
+  const std::string path = ::testing::TempDir() + "capi_oom_closed_form.yaml";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return {};
+  const std::string text = config_text();
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  return path;
 }
 
 TEST(CApiOutOfMemory, ModelCreationFailsCleanlyAtEveryAllocation) {
@@ -95,19 +112,49 @@ TEST(CApiOutOfMemory, ModelCreationFailsCleanlyAtEveryAllocation) {
               "BEAMSENSE_E_OUT_OF_MEMORY %ld times\n", total, out_of_memory);
 }
 
-TEST(CApiOutOfMemory, ModelCreationFromAFileFailsCleanlyAtEveryAllocation) {
+TEST(CApiOutOfMemory, ModelCreationWithTheSectionAnalysisFailsCleanlyAtSampledAllocations) {
+  // The default config analyses its section: about 200 allocations spread over all of them.
+  const std::string yaml = config_text(false);
+  ASSERT_NE(yaml.find("diameter"), std::string::npos);
   char error[1024];
   beamsense_model* model = nullptr;
   for (int run = 0; run < 2; ++run) {
     g_allocations = 0;
-    ASSERT_EQ(beamsense_model_create_from_file(kConfig, &model, error, sizeof error), BEAMSENSE_OK) << error;
+    ASSERT_EQ(beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error), BEAMSENSE_OK) << error;
+    beamsense_model_destroy(model);
+  }
+  const long total = g_allocations.load();
+  const long stride = std::max(1L, total / 200);
+  for (long k = 0; k < total; k += stride) {
+    model = nullptr;
+    g_countdown = k;
+    const int rc = beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error);
+    const bool failed_here = g_countdown.load() < 0;
+    g_countdown = -1;
+    ASSERT_TRUE(failed_here) << "k = " << k;
+    EXPECT_EQ(rc, BEAMSENSE_E_OUT_OF_MEMORY) << "k = " << k << ": " << error;
+    EXPECT_EQ(model, nullptr) << "k = " << k;
+    beamsense_model_destroy(model);
+  }
+  std::printf("model creation with the section analysis: %ld allocations, every %ld-th failed in turn\n", total,
+              stride);
+}
+
+TEST(CApiOutOfMemory, ModelCreationFromAFileFailsCleanlyAtEveryAllocation) {
+  const std::string file = closed_form_config_file();
+  ASSERT_FALSE(file.empty());
+  char error[1024];
+  beamsense_model* model = nullptr;
+  for (int run = 0; run < 2; ++run) {
+    g_allocations = 0;
+    ASSERT_EQ(beamsense_model_create_from_file(file.c_str(), &model, error, sizeof error), BEAMSENSE_OK) << error;
     beamsense_model_destroy(model);
   }
   const long total = g_allocations.load();
   for (long k = 0; k < total; ++k) {
     model = nullptr;
     g_countdown = k;
-    const int rc = beamsense_model_create_from_file(kConfig, &model, error, sizeof error);
+    const int rc = beamsense_model_create_from_file(file.c_str(), &model, error, sizeof error);
     const bool failed_here = g_countdown.load() < 0;
     g_countdown = -1;
     ASSERT_TRUE(failed_here) << "k = " << k;
