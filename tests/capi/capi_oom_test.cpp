@@ -78,91 +78,72 @@ std::string closed_form_config_file() {
   return path;
 }
 
-TEST(CApiOutOfMemory, ModelCreationFailsCleanlyAtEveryAllocation) {
-  const std::string yaml = config_text();
-  ASSERT_FALSE(yaml.empty());
+/// Counts the allocations of one model creation (after a first one, which also makes the
+/// process's one-time allocations), then fails every `stride`-th of them in turn: each must
+/// give BEAMSENSE_E_OUT_OF_MEMORY, no model and the message "out of memory". Returns the count.
+template <class Create>
+long fail_allocations_in_turn(const Create& create, long stride_divisor, const char* what) {
   char error[1024];
   beamsense_model* model = nullptr;
-  // how many allocations one creation makes (after a first one, which also makes the
-  // process's one-time allocations)
   for (int run = 0; run < 2; ++run) {
     g_allocations = 0;
-    ASSERT_EQ(beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error), BEAMSENSE_OK) << error;
+    EXPECT_EQ(create(&model, error), BEAMSENSE_OK) << error;
     beamsense_model_destroy(model);
   }
   const long total = g_allocations.load();
-  ASSERT_GT(total, 100);
-  // fail each of them in turn
+  const long stride = std::max(1L, stride_divisor > 0 ? total / stride_divisor : 1L);
   long out_of_memory = 0;
-  for (long k = 0; k < total; ++k) {
+  for (long k = 0; k < total; k += stride) {
     model = nullptr;
     g_countdown = k;
-    const int rc = beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error);
+    const int rc = create(&model, error);
     const bool failed_here = g_countdown.load() < 0;  // the k-th allocation was reached and failed
     g_countdown = -1;
     if (std::getenv("CAPI_OOM_VERBOSE")) std::printf("k=%ld rc=%d %s\n", k, rc, error);
-    ASSERT_TRUE(failed_here) << "k = " << k;
+    EXPECT_TRUE(failed_here) << "k = " << k;
+    if (!failed_here) break;
     EXPECT_EQ(rc, BEAMSENSE_E_OUT_OF_MEMORY) << "k = " << k << ": " << error;
-    EXPECT_EQ(model, nullptr);
+    EXPECT_EQ(model, nullptr) << "k = " << k;
     EXPECT_STREQ(error, "out of memory") << "k = " << k;
     out_of_memory += rc == BEAMSENSE_E_OUT_OF_MEMORY;
     beamsense_model_destroy(model);
   }
-  std::printf("model creation from the default config's text: %ld allocations, each failed in turn: "
-              "BEAMSENSE_E_OUT_OF_MEMORY %ld times\n", total, out_of_memory);
+  std::printf("%s: %ld allocations, every %ld-th failed in turn: BEAMSENSE_E_OUT_OF_MEMORY %ld times\n", what, total,
+              stride, out_of_memory);
+  return total;
+}
+
+TEST(CApiOutOfMemory, ModelCreationFailsCleanlyAtEveryAllocation) {
+  const std::string yaml = config_text();
+  ASSERT_FALSE(yaml.empty());
+  const long total = fail_allocations_in_turn(
+      [&](beamsense_model** model, char* error) {
+        return beamsense_model_create_from_string(yaml.c_str(), model, error, 1024);
+      },
+      0, "model creation from the default config's text (closed-form section)");
+  EXPECT_GT(total, 100);
 }
 
 TEST(CApiOutOfMemory, ModelCreationWithTheSectionAnalysisFailsCleanlyAtSampledAllocations) {
-  // The default config analyses its section: about 200 allocations spread over all of them.
+  // The default config analyses its section: about 200 allocations spread over all of them
+  // (failing each of its ~7000 in turn is quadratic: minutes under ASan).
   const std::string yaml = config_text(false);
   ASSERT_NE(yaml.find("diameter"), std::string::npos);
-  char error[1024];
-  beamsense_model* model = nullptr;
-  for (int run = 0; run < 2; ++run) {
-    g_allocations = 0;
-    ASSERT_EQ(beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error), BEAMSENSE_OK) << error;
-    beamsense_model_destroy(model);
-  }
-  const long total = g_allocations.load();
-  const long stride = std::max(1L, total / 200);
-  for (long k = 0; k < total; k += stride) {
-    model = nullptr;
-    g_countdown = k;
-    const int rc = beamsense_model_create_from_string(yaml.c_str(), &model, error, sizeof error);
-    const bool failed_here = g_countdown.load() < 0;
-    g_countdown = -1;
-    ASSERT_TRUE(failed_here) << "k = " << k;
-    EXPECT_EQ(rc, BEAMSENSE_E_OUT_OF_MEMORY) << "k = " << k << ": " << error;
-    EXPECT_EQ(model, nullptr) << "k = " << k;
-    beamsense_model_destroy(model);
-  }
-  std::printf("model creation with the section analysis: %ld allocations, every %ld-th failed in turn\n", total,
-              stride);
+  fail_allocations_in_turn(
+      [&](beamsense_model** model, char* error) {
+        return beamsense_model_create_from_string(yaml.c_str(), model, error, 1024);
+      },
+      200, "model creation with the section analysis");
 }
 
 TEST(CApiOutOfMemory, ModelCreationFromAFileFailsCleanlyAtEveryAllocation) {
   const std::string file = closed_form_config_file();
   ASSERT_FALSE(file.empty());
-  char error[1024];
-  beamsense_model* model = nullptr;
-  for (int run = 0; run < 2; ++run) {
-    g_allocations = 0;
-    ASSERT_EQ(beamsense_model_create_from_file(file.c_str(), &model, error, sizeof error), BEAMSENSE_OK) << error;
-    beamsense_model_destroy(model);
-  }
-  const long total = g_allocations.load();
-  for (long k = 0; k < total; ++k) {
-    model = nullptr;
-    g_countdown = k;
-    const int rc = beamsense_model_create_from_file(file.c_str(), &model, error, sizeof error);
-    const bool failed_here = g_countdown.load() < 0;
-    g_countdown = -1;
-    ASSERT_TRUE(failed_here) << "k = " << k;
-    EXPECT_EQ(rc, BEAMSENSE_E_OUT_OF_MEMORY) << "k = " << k << ": " << error;
-    EXPECT_EQ(model, nullptr) << "k = " << k;
-    beamsense_model_destroy(model);
-  }
-  std::printf("model creation from the default config's file: %ld allocations, each failed in turn\n", total);
+  fail_allocations_in_turn(
+      [&](beamsense_model** model, char* error) {
+        return beamsense_model_create_from_file(file.c_str(), model, error, 1024);
+      },
+      0, "model creation from the default config's file (closed-form section)");
 }
 
 TEST(CApiOutOfMemory, WorkspaceCreationFailsCleanlyAtEveryAllocation) {
