@@ -56,12 +56,29 @@ struct ModalField {
     s.dw = eval(*modes.flapwise, 1, rw);
     s.ddv = eval(*modes.chordwise, 2, rv);
     s.ddw = eval(*modes.flapwise, 2, rw);
+    // The transverse shear of this bending field (zero unless beam.bending_stiffness is set).
+    transverse_shear_force(beam.bending_stiffness, s.theta + s.phi, s.dtheta + s.dphi, s.ddv, s.ddw,
+                           eval(*modes.chordwise, 3, rv), eval(*modes.flapwise, 3, rw), s.shear_eta, s.shear_zeta);
     return s;
   }
   double v(double x) const { Eigen::VectorXd n(rv.size()); modes.chordwise->evaluate(x, 0, n); return n.dot(rv); }
   double w(double x) const { Eigen::VectorXd n(rw.size()); modes.flapwise->evaluate(x, 0, n); return n.dot(rw); }
   double phi(double x) const { Eigen::VectorXd n(q.size()); modes.torsion->evaluate(x, 0, n); return n.dot(q); }
 };
+
+/// Gives every rosette of `layout` shear-force coefficients h (1/N, varying per sensor and
+/// station) and `beam` a bending stiffness with a product term: the transverse-shear model's data.
+inline void add_transverse_shear(SensorLayout& layout, Beam& beam) {
+  beam.bending_stiffness = {2.0e4, 5.0e3, 8.0e2};
+  int k = 0;
+  for (Station& st : layout.stations)
+    for (Sensor& sensor : st.sensors) {
+      if (!sensor.has_shear()) continue;
+      ++k;
+      sensor.point.h_eta = 1e-7 * std::sin(0.7 * k + 0.3);
+      sensor.point.h_zeta = 1e-7 * (0.5 + std::cos(1.3 * k));
+    }
+}
 
 inline ModalField random_field(double L, int nv, int nw, int nt, unsigned seed, double scale) {
   std::mt19937 rng(seed);

@@ -32,7 +32,22 @@ inline const std::vector<double> kStations{0.045, 0.090, 0.135, 0.270, 0.540};
 inline const std::string kThree = std::string(BEAMSENSE_SOURCE_DIR) + "/examples/circular-beam.yaml";
 inline const std::string kFive = std::string(BEAMSENSE_SOURCE_DIR) + "/examples/circular-beam-5-sensors.yaml";
 
-/// Sensors at angles [deg] (rosette or fibre) at every station, ids as in the examples.
+/// The examples' circle as their config makes it: coefficients from the section analysis
+/// (J within 1e-6 of pi d^4/32, g = R to round-off; docs/section.md).
+inline const Section& example_circle() {
+  static const AnalysedSection circle(std::make_shared<const CircleSection>(kD),
+                                      SectionAnalysisOptions{kAl7075.poisson_ratio(), {}});
+  return circle;
+}
+
+/// E I of the examples' circle (pi d^4 / 64 about both axes): the transverse-shear model's data.
+inline BendingStiffness example_bending_stiffness() {
+  const double EI = kAl7075.E * M_PI * std::pow(kD, 4) / 64.0;
+  return {EI, EI, 0.0};
+}
+
+/// Sensors at angles [deg] (rosette or fibre) at every station, ids as in the examples, with the
+/// analysis's g and h (as the examples' config gives them).
 inline SensorLayout circle_layout(const std::vector<std::pair<double, bool>>& sensors,
                                   const std::vector<double>& stations = kStations) {
   const CircleSection circle(kD);
@@ -42,10 +57,21 @@ inline SensorLayout circle_layout(const std::vector<std::pair<double, bool>>& se
     Station st;
     st.xi = x;
     for (std::size_t i = 0; i < sensors.size(); ++i)
-      st.sensors.push_back({ids[i], sensors[i].second ? SensorKind::rosette : SensorKind::fbg,
-                            circle.at_angle(sensors[i].first * M_PI / 180.0)});
+    {
+      SectionPoint p = circle.at_angle(sensors[i].first * M_PI / 180.0);
+      const auto [h_eta, h_zeta] = example_circle().shear_force_coefficients(p.eta, p.zeta, p.t_eta, p.t_zeta, kAl7075.G);
+      p.h_eta = h_eta;
+      p.h_zeta = h_zeta;
+      st.sensors.push_back({ids[i], sensors[i].second ? SensorKind::rosette : SensorKind::fbg, p});
+    }
     layout.stations.push_back(st);
   }
+  return layout;
+}
+/// The thesis's model of the shear gauges: h = 0 (gamma = g phi' in the strains too).
+inline SensorLayout without_transverse_shear(SensorLayout layout) {
+  for (Station& st : layout.stations)
+    for (Sensor& s : st.sensors) s.point.h_eta = s.point.h_zeta = 0.0;
   return layout;
 }
 inline SensorLayout three_sensors(const std::vector<double>& stations = kStations) {
@@ -78,22 +104,16 @@ struct CoreRun {
   }
 };
 
-/// The examples' circle as their config makes it: coefficients from the section analysis
-/// (J within 1e-6 of pi d^4/32, g = R to round-off; docs/section.md).
-inline const Section& example_circle() {
-  static const AnalysedSection circle(std::make_shared<const CircleSection>(kD),
-                                      SectionAnalysisOptions{kAl7075.poisson_ratio(), {}});
-  return circle;
-}
-
 inline CoreRun core_run(const SensorLayout& layout, int modes, TipLoad load, bool allow = false,
-                        BeamTheory theory = BeamTheory::euler_bernoulli, std::vector<double> points = {kL}) {
-  const Beam beam{kL, {}};
+                        BeamTheory theory = BeamTheory::euler_bernoulli, std::vector<double> points = {kL},
+                        ShearModel shear = ShearModel::transverse_shear) {
+  const Beam beam{kL, {}, example_bending_stiffness()};
   const AnalyticalCantilever truth(beam, example_circle(), kAl7075, load, theory);
   ModelOptions opt;
   opt.kinematics = Kinematics::small_slope;  // as examples/circular-beam.yaml, which the studies read
   opt.allow_underdetermined = allow;
   opt.output_points = points;
+  opt.shear_model = shear;
   CoreRun r{build_model(beam, layout, analytic_modes(modes), opt), {}, {}, {}, {}};
   Eigen::VectorXd ch(r.model.n_channels);
   truth.strains(r.model.layout, StrainModel::linear, ch);

@@ -43,6 +43,8 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
   if (!(options.max_abs_strain > 0.0))
     throw InputError(fmt::format("max_abs_strain must be a positive strain (or infinity to turn the check off), got {}",
                                  options.max_abs_strain));
+  if (options.coupling_passes < 1 || options.coupling_passes > 20)
+    throw InputError(fmt::format("coupling_passes must be in 1..20, got {}", options.coupling_passes));
   if (options.integration_steps < 1)
     throw InputError(fmt::format("integration_steps must be >= 1, got {}", options.integration_steps));
 
@@ -183,6 +185,47 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
   };
   fit(m.Nv, m.n_chordwise, "chordwise", m.Nv_pinv, m.conditioning.chordwise, m.conditioning.chordwise_rank);
   fit(m.Nw, m.n_flapwise, "flapwise", m.Nw_pinv, m.conditioning.flapwise, m.conditioning.flapwise_rank);
+
+  // ---- transverse shear (docs/method.md "Transverse shear") --------------------
+  m.shear_row_station = shear_station;
+  m.shear_p = Eigen::MatrixXd::Zero(rows_t, 2);
+  m.shear_q = Eigen::MatrixXd::Zero(rows_t, 2);
+  if (options.shear_model == ShearModel::transverse_shear) {
+    const BendingStiffness& EI = m.beam.bending_stiffness;
+    bool any_h = false;
+    for (int i = 0; i < rows_t; ++i) {
+      const auto& ch = channels[static_cast<std::size_t>(m.shear_channel[static_cast<std::size_t>(i)])];
+      const SectionPoint& pt =
+          m.layout.stations[static_cast<std::size_t>(ch.station)].sensors[static_cast<std::size_t>(ch.sensor)].point;
+      if (!(std::isfinite(pt.h_eta) && std::isfinite(pt.h_zeta)))
+        throw InputError(fmt::format("sensor {}: h = ({}, {}) 1/N: expected finite values", ch.name, pt.h_eta, pt.h_zeta));
+      any_h = any_h || pt.h_eta != 0.0 || pt.h_zeta != 0.0;
+      // p = -EI h, q = -K h (both symmetric).
+      const double diff = EI.eta - EI.zeta;
+      m.shear_p(i, 0) = -(EI.eta * pt.h_eta + EI.product * pt.h_zeta);
+      m.shear_p(i, 1) = -(EI.product * pt.h_eta + EI.zeta * pt.h_zeta);
+      m.shear_q(i, 0) = -(-2.0 * EI.product * pt.h_eta + diff * pt.h_zeta);
+      m.shear_q(i, 1) = -(diff * pt.h_eta + 2.0 * EI.product * pt.h_zeta);
+    }
+    if (!(std::isfinite(EI.eta) && std::isfinite(EI.zeta) && std::isfinite(EI.product)))
+      throw InputError(fmt::format("bending stiffness ({}, {}, {}) N m^2: expected finite values", EI.eta, EI.zeta,
+                                   EI.product));
+    const char* off = nullptr;
+    if (rows_t == 0 || m.n_torsion == 0) off = "no torsion solve";
+    else if (m.n_chordwise + m.n_flapwise == 0) off = "no bending modes";
+    else if (!EI.known()) off = "the bending stiffness is unknown (a config needs a material)";
+    else if (!any_h) off = "no shear sensor has a shear-force coefficient h (closed-form section coefficients)";
+    if (off) {
+      if (rows_t > 0 && m.n_torsion > 0)
+        m.notes.push_back(fmt::format("transverse shear not modelled: {}; the shear gauges read g phi' only", off));
+      m.shear_p.setZero();
+      m.shear_q.setZero();
+    } else {
+      m.shear_coupled = true;
+      m.Nv3 = eval(m.modes.chordwise, xs, 3);
+      m.Nw3 = eval(m.modes.flapwise, xs, 3);
+    }
+  }
 
   // ---- output points -----------------------------------------------------------
   m.out_v = eval(m.modes.chordwise, m.points, 0);

@@ -263,6 +263,8 @@ void TabulatedModes::evaluate(double xi, int derivative, Eigen::Ref<Eigen::Vecto
       val = s.d1.empty() ? s.value[j](xi, 1) : s.d1[j](xi, 0);
     } else if (derivative == 2) {
       val = !s.d2.empty() ? s.d2[j](xi, 0) : !s.d1.empty() ? s.d1[j](xi, 1) : s.value[j](xi, 2);
+    } else if (derivative == 3) {
+      val = !s.d2.empty() ? s.d2[j](xi, 1) : !s.d1.empty() ? s.d1[j](xi, 2) : s.value[j](xi, 3);
     }
     out[static_cast<Eigen::Index>(j)] = val;
   }

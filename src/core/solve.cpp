@@ -76,6 +76,8 @@ Workspace::Workspace(const Model& m) {
   shape.u = Eigen::VectorXd::Zero(P);
   gamma = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.shear_channel.size()));
   torsion_fit = gamma;
+  gamma_shear = gamma;
+  gamma_torsion = gamma;
   q = Eigen::VectorXd::Zero(m.n_torsion);
   phi_station = Eigen::VectorXd::Zero(S);
   dphi_station = Eigen::VectorXd::Zero(S);
@@ -108,6 +110,7 @@ bool Workspace::fits(const Model& m) const noexcept {
       excluded_scratch.capacity() < static_cast<std::size_t>(m.n_channels))
     return false;
   return gamma.size() == static_cast<Eigen::Index>(m.shear_channel.size()) && torsion_fit.size() == gamma.size() &&
+         gamma_shear.size() == gamma.size() && gamma_torsion.size() == gamma.size() &&
          q.size() == m.n_torsion && r_v.size() == m.n_chordwise && r_w.size() == m.n_flapwise &&
          axial.size() == m.max_axial && axial_fit.size() == m.max_axial;
 }
@@ -402,57 +405,23 @@ SolveStatus failed_readings(const Model& m, Workspace& ws, const Eigen::Ref<cons
   return status;
 }
 
-}  // namespace
-
-SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
-                   double time, const ExclusionPlan* plan) noexcept {
-  assert(ws.fits(m) && "solve: the workspace was made from another model");
-  BEAMSENSE_NO_MALLOC_SCOPE;
-  SolveSummary& sum = ws.summary;
-  sum = SolveSummary{};
-  ws.shape.time = time;
-  if (ch.size() != m.n_channels) {
-    sum.status = SolveStatus::wrong_size;
-    fill_nan(ws.shape);
-    return sum;
-  }
-  int bad = -1;
-  const SolveStatus failed = failed_readings(m, ws, ch, plan, bad);
-  if (failed != SolveStatus::ok) {
-    sum.bad_channel = bad;
-    const ExclusionPlan* cover =
-        m.options.exclude_failed_channels ? find_exclusion_plan(m, ws.excluded_scratch) : nullptr;
-    if (cover == nullptr) {
-      sum.status = failed;
-      sum.excluded = static_cast<int>(ws.excluded_scratch.size());
-      fill_nan(ws.shape);
-      return sum;
-    }
-    plan = cover;
-  }
-  sum.plan = plan;
-  if (plan) {
-    sum.excluded = static_cast<int>(plan->excluded.size());
-    sum.dropped_modes = plan->dropped_modes(m.n_torsion, m.n_chordwise, m.n_flapwise);
-  }
+/// Stages 1-3 of the solve (torsion, the stations' axial problems, the bending fit) on the shear
+/// readings ws.gamma less ws.gamma_shear; writes the residuals and the summary's residual norms.
+void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
+                 const ExclusionPlan* plan, SolveSummary& sum) noexcept {
   const Eigen::MatrixXd& At_pinv = plan ? plan->At_pinv : m.At_pinv;
   const Eigen::MatrixXd& Nv_pinv = plan ? plan->Nv_pinv : m.Nv_pinv;
   const Eigen::MatrixXd& Nw_pinv = plan ? plan->Nw_pinv : m.Nw_pinv;
   Eigen::VectorXd& res = ws.residual;
 
   // ---- 1. torsion (eq. 2.20): q = A_t^+ gamma ---------------------------------
-  // A left-out reading is never read (it may be NaN): its row is zero.
+  // Fitted to the readings less their transverse-shear part (zero in the first pass).
   const auto rows_t = ws.gamma.size();
-  if (plan) {
-    for (Eigen::Index i = 0; i < rows_t; ++i)
-      ws.gamma[i] = plan->shear_weight[i] > 0.0 ? ch[m.shear_channel[static_cast<std::size_t>(i)]] : 0.0;
-  } else {
-    for (Eigen::Index i = 0; i < rows_t; ++i) ws.gamma[i] = ch[m.shear_channel[static_cast<std::size_t>(i)]];
-  }
   if (m.n_torsion > 0) {
-    ws.q.noalias() = At_pinv * ws.gamma;
+    ws.gamma_torsion = ws.gamma - ws.gamma_shear;
+    ws.q.noalias() = At_pinv * ws.gamma_torsion;
     ws.torsion_fit.noalias() = m.At * ws.q;
-    res.head(rows_t) = ws.torsion_fit - ws.gamma;
+    res.head(rows_t) = ws.torsion_fit - ws.gamma_torsion;
     if (plan) res.head(rows_t).array() *= plan->shear_weight.array();
     sum.torsion_residual = res.head(rows_t).norm();
     ws.phi_station.noalias() = m.torsion_station * ws.q;
@@ -518,6 +487,85 @@ SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::
   const double cres = curvature(m.Nv, Nv_pinv, ws.r_v, ws.kappa_v, m.n_chordwise, m.curvature_offset) +
                       curvature(m.Nw, Nw_pinv, ws.r_w, ws.kappa_w, m.n_flapwise, m.curvature_offset + S);
   sum.curvature_residual = std::sqrt(cres);
+
+}
+
+/// The transverse-shear part of every shear row from the current bending fit and twist,
+/// gamma_V = p . R_b^T kappa' + omega q . R_b^T kappa at the row's station (Model::shear_p,
+/// shear_q); a left-out row stays zero. Returns the largest change.
+double update_shear_part(const Model& m, Workspace& ws, const ExclusionPlan* plan) noexcept {
+  double change = 0.0;
+  const auto rows = ws.gamma_shear.size();
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    if (plan && !(plan->shear_weight[i] > 0.0)) continue;
+    const int s = m.shear_row_station[static_cast<std::size_t>(i)];
+    const double ddv = m.n_chordwise > 0 ? m.Nv.row(s).dot(ws.r_v) : 0.0;
+    const double ddw = m.n_flapwise > 0 ? m.Nw.row(s).dot(ws.r_w) : 0.0;
+    const double dddv = m.n_chordwise > 0 ? m.Nv3.row(s).dot(ws.r_v) : 0.0;
+    const double dddw = m.n_flapwise > 0 ? m.Nw3.row(s).dot(ws.r_w) : 0.0;
+    const double b = m.theta_station[s] + ws.phi_station[s];
+    const double omega = m.dtheta_station[s] + ws.dphi_station[s];
+    const double c = std::cos(b), sn = std::sin(b);
+    const double a_eta = c * ddv + sn * ddw, a_zeta = -sn * ddv + c * ddw;
+    const double d_eta = c * dddv + sn * dddw, d_zeta = -sn * dddv + c * dddw;
+    const double g = m.shear_p(i, 0) * d_eta + m.shear_p(i, 1) * d_zeta +
+                     omega * (m.shear_q(i, 0) * a_eta + m.shear_q(i, 1) * a_zeta);
+    change = std::max(change, std::abs(g - ws.gamma_shear[i]));
+    ws.gamma_shear[i] = g;
+  }
+  return change;
+}
+
+}  // namespace
+
+SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
+                   double time, const ExclusionPlan* plan) noexcept {
+  assert(ws.fits(m) && "solve: the workspace was made from another model");
+  BEAMSENSE_NO_MALLOC_SCOPE;
+  SolveSummary& sum = ws.summary;
+  sum = SolveSummary{};
+  ws.shape.time = time;
+  if (ch.size() != m.n_channels) {
+    sum.status = SolveStatus::wrong_size;
+    fill_nan(ws.shape);
+    return sum;
+  }
+  int bad = -1;
+  const SolveStatus failed = failed_readings(m, ws, ch, plan, bad);
+  if (failed != SolveStatus::ok) {
+    sum.bad_channel = bad;
+    const ExclusionPlan* cover =
+        m.options.exclude_failed_channels ? find_exclusion_plan(m, ws.excluded_scratch) : nullptr;
+    if (cover == nullptr) {
+      sum.status = failed;
+      sum.excluded = static_cast<int>(ws.excluded_scratch.size());
+      fill_nan(ws.shape);
+      return sum;
+    }
+    plan = cover;
+  }
+  sum.plan = plan;
+  if (plan) {
+    sum.excluded = static_cast<int>(plan->excluded.size());
+    sum.dropped_modes = plan->dropped_modes(m.n_torsion, m.n_chordwise, m.n_flapwise);
+  }
+  // ---- 1. to 3.: torsion, stations, bending; with transverse shear, fixed-point passes ----
+  // A left-out reading is never read (it may be NaN): its row is zero.
+  const auto rows_t = ws.gamma.size();
+  if (plan) {
+    for (Eigen::Index i = 0; i < rows_t; ++i)
+      ws.gamma[i] = plan->shear_weight[i] > 0.0 ? ch[m.shear_channel[static_cast<std::size_t>(i)]] : 0.0;
+  } else {
+    for (Eigen::Index i = 0; i < rows_t; ++i) ws.gamma[i] = ch[m.shear_channel[static_cast<std::size_t>(i)]];
+  }
+  ws.gamma_shear.setZero();
+  modal_solve(m, ws, ch, plan, sum);
+  if (m.shear_coupled) {
+    for (int pass = 0; pass < m.options.coupling_passes; ++pass) {
+      sum.coupling_change = update_shear_part(m, ws, plan);
+      modal_solve(m, ws, ch, plan, sum);
+    }
+  }
 
   // ---- 4. shape at the model's points -------------------------------------------
   Shape& sh = ws.shape;

@@ -29,6 +29,9 @@ ShapeJacobian shape_jacobian(const Model& m, const Eigen::Ref<const Eigen::Vecto
   if (m.options.kinematics != Kinematics::small_slope)
     throw InputError("shape_jacobian: the analytic Jacobian is for small-slope kinematics; use "
                      "numerical_shape_jacobian for exact kinematics");
+  if (m.shear_coupled)
+    throw InputError("shape_jacobian: the analytic Jacobian is for the torsion-only shear model; use "
+                     "numerical_shape_jacobian for the transverse-shear model");
   const int C = m.n_channels, S = m.n_stations, P = m.n_points();
   Workspace ws(m);
   solve(m, ws, ch);  // the operating point: phi', p, kappa at every station
@@ -111,7 +114,8 @@ PredictedUncertainty predict_uncertainty(const Model& m, const Eigen::Ref<const 
   u.xi = m.points;
   u.n_stations = m.n_stations;
   u.conditioning = m.conditioning;
-  u.analytic = m.options.kinematics == Kinematics::small_slope;
+  // The coupled transverse-shear passes are differentiated numerically, like exact kinematics.
+  u.analytic = m.options.kinematics == Kinematics::small_slope && !m.shear_coupled;
   u.jacobian = u.analytic ? shape_jacobian(m, ch) : numerical_shape_jacobian(m, ch);
   const int P = m.n_points();
   Eigen::MatrixXd J(3 * P, m.n_channels);

@@ -175,9 +175,10 @@ std::vector<double> parse_stations(const Value& v, double length) {
   return xi;
 }
 
-constexpr std::string_view kCommonSensorKeys[] = {"id", "kind", "eta", "zeta", "tangent", "g"};
+constexpr std::string_view kCommonSensorKeys[] = {"id", "kind", "eta", "zeta", "tangent", "g", "h"};
 
-Sensor parse_sensor(const Value& v, const Section& section, const SectionType& own) {
+Sensor parse_sensor(const Value& v, const Section& section, const SectionType& own,
+                    const std::optional<Material>& material) {
   std::vector<std::string_view> allowed(std::begin(kCommonSensorKeys), std::end(kCommonSensorKeys));
   allowed.insert(allowed.end(), own.placement_keys.begin(), own.placement_keys.end());
   const std::string expected = fmt::format("a sensor {{id, kind, {}}} or {{id, kind, eta, zeta, tangent}} on a {} section",
@@ -241,11 +242,27 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
     p.g = v.located("a sensor position on the section",
                     [&] { return section.torsion_coefficient(p.eta, p.zeta, p.t_eta, p.t_zeta); });
   }
+  // The transverse-shear coefficients (docs/method.md "Transverse shear"): explicit, or the
+  // section analysis's for the material's G; none from the closed forms or without a material.
+  if (v.has("h")) {
+    constexpr std::string_view h_form = "[h_eta, h_zeta] in 1/N (shear strain per newton of shear force)";
+    const Value h = v.get("h");
+    const std::vector<double> c = h.numbers(h_form, 2);
+    if (c.size() != 2) h.fail("not a 2-vector", h_form);
+    p.h_eta = c[0];
+    p.h_zeta = c[1];
+  } else if (material && &section.geometry() != &section) {
+    const auto [h_eta, h_zeta] = v.located("a sensor position on the section", [&] {
+      return section.shear_force_coefficients(p.eta, p.zeta, p.t_eta, p.t_zeta, material->G);
+    });
+    p.h_eta = h_eta;
+    p.h_zeta = h_zeta;
+  }
   sensor.point = p;
   return sensor;
 }
 
-std::vector<Sensor> parse_sensors(const Value& v, const Section& section) {
+std::vector<Sensor> parse_sensors(const Value& v, const Section& section, const std::optional<Material>& material) {
   const SectionType& type = section_type_of(section);
   const std::size_t n = v.expect_sequence("a list of sensors {id, kind, placement}", 1);
   if (n > limits::max_channels)  // each sensor has at least one channel
@@ -255,7 +272,7 @@ std::vector<Sensor> parse_sensors(const Value& v, const Section& section) {
   std::map<std::string, int> first_line;
   for (std::size_t i = 0; i < n; ++i) {
     const Value s = v.at(i);
-    sensors.push_back(parse_sensor(s, section, type));
+    sensors.push_back(parse_sensor(s, section, type, material));
     if (const auto [it, fresh] = first_line.emplace(sensors.back().id, s.line()); !fresh)
       s.get("id").fail(fmt::format("duplicate sensor id '{}' (first at line {})", it->first, it->second),
                        "a unique id per sensor");
@@ -329,8 +346,16 @@ ModelOptions parse_options(const Value& v, double length) {
   if (!v.present()) return o;
   static constexpr std::string_view keys[] = {"allow_underdetermined", "kinematics",        "axial_stretch",
                                               "output_points",         "integration_steps", "rank_tolerance",
-                                              "integration_order",     "max_strain"};
+                                              "integration_order",     "max_strain",        "shear_model",
+                                              "coupling_passes"};
   v.check_keys(keys, "a map of model options (docs/config.md)");
+  if (v.has("shear_model")) o.shear_model = v.get("shear_model").choice(kShearModelNames, "shear model");
+  if (v.has("coupling_passes")) {
+    const Value passes = v.get("coupling_passes");
+    o.coupling_passes = passes.integer("an integer in 1..20");
+    if (o.coupling_passes < 1 || o.coupling_passes > 20)
+      passes.fail(fmt::format("{} is outside 1..20", o.coupling_passes), "an integer in 1..20");
+  }
   if (v.has("allow_underdetermined"))
     o.allow_underdetermined = v.get("allow_underdetermined").boolean("true or false");
   if (v.has("kinematics")) o.kinematics = v.get("kinematics").choice(kKinematicsNames, "kinematics");
@@ -470,6 +495,14 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   if (top.has("material")) c.material = parse_material(top.get("material"));
   c.section = parse_section(top.require("section", "a map {type: circle|rectangle|naca|hollow_circle|box|polygon, ...}"),
                             c.material ? c.material->poisson_ratio() : 0.3);
+  if (c.material) {
+    // E times the moments about the centroid: what turns the curvature slope into shear force.
+    const SectionProperties sp = c.section->properties(c.material->poisson_ratio());
+    const double E = c.material->E;
+    c.beam.bending_stiffness.eta = E * (sp.second_moment_eta - sp.area * sp.centroid_eta * sp.centroid_eta);
+    c.beam.bending_stiffness.zeta = E * (sp.second_moment_zeta - sp.area * sp.centroid_zeta * sp.centroid_zeta);
+    c.beam.bending_stiffness.product = E * (sp.product_moment - sp.area * sp.centroid_eta * sp.centroid_zeta);
+  }
   if (top.has("rotor")) c.rotor = parse_rotor(top.get("rotor"));
   if (top.has("blade_properties"))
     c.blade_properties = parse_blade_properties(top.get("blade_properties"), c.beam.length);
@@ -477,7 +510,7 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   const Value stations = top.require("stations", "a list of span positions in m");
   const std::vector<double> xi = parse_stations(stations, c.beam.length);
   const Value sensors = top.require("sensors", "a list of sensors {id, kind, placement}");
-  const std::vector<Sensor> pattern = parse_sensors(sensors, *c.section);
+  const std::vector<Sensor> pattern = parse_sensors(sensors, *c.section, c.material);
   std::size_t per_station = 0;
   for (const Sensor& sensor : pattern) per_station += sensor.kind == SensorKind::rosette ? 2 : 1;
   if (per_station * xi.size() > limits::max_channels)

@@ -463,9 +463,18 @@ class RotatingModeSet final : public ModeSet {
   int count() const override { return static_cast<int>(index_.size()); }
   void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const override {
     for (std::size_t j = 0; j < index_.size(); ++j) {
+      if (derivative == 3) {  // the slope of n'' (linear on each element): a central difference
+        const double L = modes_.length(), h = 1e-4 * L;
+        const double x0 = std::clamp(xi - h, 0.0, L), x1 = std::clamp(xi + h, 0.0, L);
+        const ModeShapePoint a = modes_.shape(index_[j], x0), b = modes_.shape(index_[j], x1);
+        const double qa[3] = {a.ddv, a.ddw, a.ddphi}, qb[3] = {b.ddv, b.ddw, b.ddphi};
+        const int d = static_cast<int>(direction_);
+        out(static_cast<Eigen::Index>(j)) = (qb[d] - qa[d]) / (x1 - x0);
+        continue;
+      }
       const ModeShapePoint p = modes_.shape(index_[j], std::clamp(xi, 0.0, modes_.length()));
       const double q[3][3] = {{p.v, p.dv, p.ddv}, {p.w, p.dw, p.ddw}, {p.phi, p.dphi, p.ddphi}};
-      out(static_cast<Eigen::Index>(j)) = q[static_cast<int>(direction_)][std::clamp(derivative, 0, 2)];
+      out(static_cast<Eigen::Index>(j)) = q[static_cast<int>(direction_)][std::clamp(derivative, 0, 2)];  // 0..2 (3 above)
     }
   }
   std::string describe() const override {

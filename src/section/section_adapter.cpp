@@ -87,4 +87,10 @@ double AnalysedSection::torsion_coefficient(double eta, double zeta, double t_et
   return analysis_.surface_coefficients(eta, zeta, t_eta, t_zeta, 1.0).g;
 }
 
+std::pair<double, double> AnalysedSection::shear_force_coefficients(double eta, double zeta, double t_eta,
+                                                                    double t_zeta, double G) const {
+  const SurfaceCoefficients c = analysis_.surface_coefficients(eta, zeta, t_eta, t_zeta, G);
+  return {c.h_eta, c.h_zeta};
+}
+
 }  // namespace beamsense

@@ -211,6 +211,10 @@ AxisState AnalyticalCantilever::state(double xi) const {
   s.dw = slope.y();
   s.ddv = kappa.x();
   s.ddw = kappa.y();
+  // A tip load's shear force is the load itself all along the span; section frame at theta + phi.
+  const Eigen::Vector2d V = rotation(s.theta + s.phi) * Eigen::Vector2d(load_.Fy, load_.Fz);
+  s.shear_eta = V.x();
+  s.shear_zeta = V.y();
   return s;
 }
 

@@ -315,8 +315,11 @@ static void test_workspace_and_solve(void) {
   CHECK_EQ(beamsense_solve(model, ws2, frame2, kChannels, 2.0, v2, w2, phi2, kPoints, NULL), BEAMSENSE_OK);
   for (i = 0; i < kPoints; ++i) {
     CHECK(isfinite(v[i]) && isfinite(w[i]) && isfinite(phi[i]));
-    /* torsion is linear in the shear strains; bending is not (rotation by phi, 2nd-order term) */
-    CHECK(fabs(phi2[i] - 2.0 * phi[i]) <= 1e-12 * fabs(phi2[i]) + 1e-300);
+    /* torsion is linear in the shear strains less their transverse-shear part, which follows the
+       bending fit; bending is not linear (rotation by phi, 2nd-order term): phi nearly doubles
+       (this arbitrary frame twists the tip by 0.43 rad) */
+    CHECK(fabs(phi2[i] - 2.0 * phi[i]) <= 2e-2 * fabs(phi2[i]) + 1e-300); /* 0.6 % at a 0.43 rad tip */
+    CHECK(fabs(phi2[i] - 2.0 * phi[i]) > 0.0);
     CHECK(v2[i] != v[i] && w2[i] != w[i]);
   }
   CHECK(fabs(w[kPoints - 1]) > 0.0 && fabs(phi[kPoints - 1]) > 0.0);

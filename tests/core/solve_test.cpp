@@ -59,6 +59,54 @@ TEST(Solve, ForwardInverseConsistencyRandomModalFields) {
   }
 }
 
+// Transverse shear (docs/method.md): strains from the forward model with gamma = g phi' + h . V,
+// V = -EI R^T kappa' - omega K R^T kappa of the field itself (pretwisted beam, asymmetric EI),
+// are inverted exactly by the coupled passes; the thesis's torsion-only solve misreads h . V as
+// twist.
+TEST(Solve, TransverseShearForwardInverseAgree) {
+  const double L = 0.91;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    ModalField f = random_field(L, 4, 5, 3, seed, 0.02);
+    SensorLayout layout = irregular_layout(L);
+    add_transverse_shear(layout, f.beam);
+    const auto run = [&](ShearModel shear, int passes, double& phi_err, double& shear_max, SolveSummary& sum) {
+      ModelOptions opt;
+      opt.kinematics = Kinematics::small_slope;
+      opt.output_points = {L};
+      opt.shear_model = shear;
+      opt.coupling_passes = passes;
+      const Model model = build_model(f.beam, layout, f.modes, opt);
+      EXPECT_EQ(model.shear_coupled, shear == ShearModel::transverse_shear);
+      Eigen::VectorXd ch(model.n_channels);
+      layout_strains(model.layout, [&](double x) { return f.state(x); }, ch);
+      Workspace ws(model);
+      sum = solve(model, ws, ch);
+      phi_err = 0;
+      double pmax = 0;
+      for (int p = 0; p < model.n_points(); ++p) {
+        phi_err = std::max(phi_err, std::abs(ws.shape.phi[p] - f.phi(model.points[p])));
+        pmax = std::max(pmax, std::abs(f.phi(model.points[p])));
+      }
+      phi_err /= pmax;
+      shear_max = ws.gamma_shear.cwiseAbs().maxCoeff();
+    };
+    double e_only, e_two, e_ten, s_only, s_two, s_ten;
+    SolveSummary sum_only, sum_two, sum_ten;
+    run(ShearModel::torsion_only, 2, e_only, s_only, sum_only);
+    run(ShearModel::transverse_shear, 2, e_two, s_two, sum_two);
+    run(ShearModel::transverse_shear, 10, e_ten, s_ten, sum_ten);
+    ASSERT_TRUE(sum_ten.ok());
+    EXPECT_GT(e_only, 0.02) << "seed " << seed << ": the shear part must matter in this test";
+    EXPECT_EQ(s_only, 0.0);
+    EXPECT_GT(s_ten, 0.0);
+    EXPECT_LT(e_ten, 1e-9) << "seed " << seed;
+    EXPECT_LT(e_two, 0.05 * e_only) << "seed " << seed;  // two passes already remove most
+    EXPECT_LT(sum_ten.coupling_change, 1e-9 * s_ten) << "seed " << seed;  // converged
+    EXPECT_GT(sum_two.coupling_change, sum_ten.coupling_change);
+    EXPECT_LT(sum_ten.torsion_residual, 1e-12);
+  }
+}
+
 TEST(Solve, StaticLoadShapesReconstructTipLoadsThatVibrationModesCannot) {
   // Tip forces and a tip torque on a uniform cantilever: v, w = a s^2 (3 - s)/2, phi = c s. A
   // tip torque's constant twist rate is outside every finite set of torsion modes (n' = 0 at the
@@ -134,12 +182,18 @@ TEST(Solve, DropsTheSecondOrderTermAtItsPeril) {
 TEST(Solve, AllocatesNothingPerFrame) {
   const double L = 0.91;
   ModalField f = random_field(L, 5, 5, 5, 3, 0.02);
+  SensorLayout sheared = irregular_layout(L);
+  Beam sheared_beam = f.beam;
+  add_transverse_shear(sheared, sheared_beam);
+  for (const bool shear : {false, true})
   for (Kinematics kin : {Kinematics::small_slope, Kinematics::exact}) {
     ModelOptions opt;
     opt.kinematics = kin;
     opt.axial_stretch = AxialStretch::measured;
     opt.output_points = {L};
-    const Model model = build_model(f.beam, irregular_layout(L), f.modes, opt);
+    const Model model = shear ? build_model(sheared_beam, sheared, f.modes, opt)
+                              : build_model(f.beam, irregular_layout(L), f.modes, opt);
+    EXPECT_EQ(model.shear_coupled, shear);
     Eigen::VectorXd ch(model.n_channels);
     layout_strains(model.layout, [&](double x) { return f.state(x); }, ch);
     Workspace ws(model);

@@ -78,8 +78,10 @@ TEST(Uncertainty, AnalyticJacobianMatchesFiniteDifferencesAtANonlinearOperatingP
 }
 
 TEST(Uncertainty, LinearProblemGivesTheShapeAsJacobianTimesChannels) {
-  // No torque and no built-in twist: the solve is linear in the channels, so J c is the shape.
-  const CoreRun core = core_run(three_sensors(), 5, kSmall1);
+  // No torque and no built-in twist: the torsion-only solve is linear in the channels, so J c is
+  // the shape (the analytic Jacobian is of that solve).
+  const CoreRun core = core_run(without_transverse_shear(three_sensors()), 5, kSmall1, false,
+                                BeamTheory::euler_bernoulli, {kL}, ShearModel::torsion_only);
   const AnalyticalCantilever truth(Beam{kL, {}}, CircleSection(kD), kAl7075, kSmall1);
   Eigen::VectorXd ch(core.model.n_channels);
   truth.strains(core.model.layout, StrainModel::linear, ch);
@@ -128,7 +130,8 @@ TEST(Uncertainty, PredictedStandardDeviationMatchesMonteCarloWithin10Percent) {
 }
 
 TEST(Uncertainty, ConditionNumbersAreThoseOfTheModelMatrices) {
-  const CoreRun core = core_run(three_sensors(), 5, kSmall2);
+  const CoreRun core = core_run(three_sensors(), 5, kSmall2, false, BeamTheory::euler_bernoulli, {kL},
+                                ShearModel::torsion_only);
   const Eigen::VectorXd sigma = Eigen::VectorXd::Constant(core.model.n_channels, 1e-6);
   const PredictedUncertainty u = predict_uncertainty(core.model, Eigen::VectorXd::Zero(core.model.n_channels), sigma);
   const Eigen::JacobiSVD<Eigen::MatrixXd> t(core.model.At), b(core.model.Nw);
@@ -137,6 +140,11 @@ TEST(Uncertainty, ConditionNumbersAreThoseOfTheModelMatrices) {
   EXPECT_NEAR(u.conditioning.torsion, st[0] / st[st.size() - 1], 1e-8 * u.conditioning.torsion);
   EXPECT_NEAR(u.conditioning.flapwise, sb[0] / sb[sb.size() - 1], 1e-8 * u.conditioning.flapwise);
   EXPECT_TRUE(u.analytic);
+  // The transverse-shear model (the default) is differentiated numerically.
+  const CoreRun coupled = core_run(three_sensors(), 5, kSmall2);
+  ASSERT_TRUE(coupled.model.shear_coupled);
+  EXPECT_FALSE(predict_uncertainty(coupled.model, Eigen::VectorXd::Zero(coupled.model.n_channels), sigma).analytic);
+  EXPECT_THROW(shape_jacobian(coupled.model, Eigen::VectorXd::Zero(coupled.model.n_channels)), InputError);
 }
 
 TEST(Uncertainty, BadInputIsRefused) {

@@ -398,13 +398,14 @@ TEST(BladeMbdyn, RecordsSplitAcrossReadsGarbageOutOfOrderAndACutRecord) {
   EXPECT_EQ(blade.stats().bad_frames.load(), 2u);  // the garbage and the cut record
   EXPECT_EQ(blade.stats().out_of_order.load(), 1u);
   EXPECT_EQ(blade.stats().frames.load(), 3u);
-  // Reconstruction is linear in the strains: frame 1 (strains x 0.5) is half of frame 0.
+  // Reconstruction is nearly linear in the strains: frame 1 (strains x 0.5) is half of frame 0 (up
+  // to the second-order twist the transverse-shear passes leave: the rotation by phi).
   const ShapeCsv log = read_shape_csv(dir.path / "log.csv");
   const auto P = static_cast<std::size_t>(blade.model().n_points());
   ASSERT_EQ(log.rows.size(), 3 * P);
   for (std::size_t p = 0; p < P; ++p) {
-    EXPECT_NEAR(log.rows[P + p].w, 0.5 * log.rows[p].w, 1e-12 * std::fabs(log.rows[p].w) + 1e-18);
-    EXPECT_NEAR(log.rows[2 * P + p].v, 0.25 * log.rows[p].v, 1e-12 * std::fabs(log.rows[p].v) + 1e-18);
+    EXPECT_NEAR(log.rows[P + p].w, 0.5 * log.rows[p].w, 1e-6 * std::fabs(log.rows[p].w) + 1e-18);
+    EXPECT_NEAR(log.rows[2 * P + p].v, 0.25 * log.rows[p].v, 1e-6 * std::fabs(log.rows[p].v) + 1e-18);
   }
 }
 

@@ -46,12 +46,22 @@ TEST(StudyModes, EveryRowEqualsTheCoreAndSixModesAreFlagged) {
     }
     expect_same_errors(row.result, core_run(three_sensors(), row.modes, kSmall2, under));
   }
-  // The thesis's figures (sec. 5.5.1): 1 mode about 7 % bending and 9 % twist; 6 modes about 21 %.
-  EXPECT_NEAR(study.rows[0].result.max_station_error_w(), 0.07, 0.015);
-  EXPECT_NEAR(study.rows[0].result.max_station_error_phi(), 0.09, 0.015);
-  for (const ModesRow& row : study.rows)  // 5 modes is the best (fig. 5.41)
-    EXPECT_GE(row.result.max_station_error_w(), study.rows[4].result.max_station_error_w()) << row.modes;
-  EXPECT_NEAR(study.rows[5].result.max_station_error_w(), 0.21, 0.04);
+  // The thesis's figures (sec. 5.5.1), on the thesis's model (gamma = g phi' in the strains and
+  // the solve): 1 mode about 7 % bending and 9 % twist; 6 modes about 21 %.
+  Config thesis = config;
+  thesis.options.shear_model = ShearModel::torsion_only;
+  for (Station& st : thesis.layout.stations)
+    for (Sensor& s : st.sensors) s.point.h_eta = s.point.h_zeta = 0.0;
+  const ModesStudy as_thesis = study_modes(thesis, StudyCase{kSmall2});
+  EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_w(), 0.07, 0.015);
+  EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_phi(), 0.09, 0.015);
+  for (const ModesRow& row : as_thesis.rows)  // 5 modes is the best (fig. 5.41)
+    EXPECT_GE(row.result.max_station_error_w(), as_thesis.rows[4].result.max_station_error_w()) << row.modes;
+  EXPECT_NEAR(as_thesis.rows[5].result.max_station_error_w(), 0.21, 0.04);
+  // With the transverse shear in the strains and the solve, 1 mode misses the tip load's shear
+  // force: its twist is worse than the thesis's (12 % measured), 5 modes stay within 1 %.
+  EXPECT_GT(study.rows[0].result.max_station_error_phi(), as_thesis.rows[0].result.max_station_error_phi());
+  EXPECT_LT(study.rows[4].result.max_station_error_phi(), 0.01);
 }
 
 TEST(StudyStations, ADroppedStationHasNoValueAndTheOthersAreTheReducedCore) {
@@ -209,8 +219,8 @@ TEST(StudyNoise, StatisticsEqualAnIndependentMonteCarlo) {
     const double mean = phi.col(p).mean();
     const double sd = std::sqrt((phi.col(p).array() - mean).square().sum() / 39.0);
     EXPECT_NEAR(r.phi.mc_std[p], sd, 1e-12 * sd);
-    EXPECT_NEAR(r.phi.mean_error[p], err.col(p).mean(), 1e-12);
-    EXPECT_NEAR(r.phi.max_error[p], err.col(p).maxCoeff(), 1e-12);
+    EXPECT_NEAR(r.phi.mean_error[p], err.col(p).mean(), 1e-12 * std::max(1.0, err.col(p).mean()));
+    EXPECT_NEAR(r.phi.max_error[p], err.col(p).maxCoeff(), 1e-12 * std::max(1.0, err.col(p).maxCoeff()));
     EXPECT_LE(r.phi.p95_error[p], r.phi.max_error[p]);
     EXPECT_GE(r.phi.p95_error[p], r.phi.mean_error[p] * 0.5);
     // The prediction is in the same range as the sample (a tight check is in uncertainty_test).
@@ -236,8 +246,9 @@ TEST(StudyLinearity, ReferenceAndReconstructionsAreTheCoreAtEachLoad) {
     EXPECT_DOUBLE_EQ(row.reference.phi, t.phi);
     EXPECT_NEAR(row.w_linear, core.w[5], 1e-12 * std::abs(core.w[5]));
     EXPECT_NEAR(row.phi_linear, core.phi[5], 1e-12 * std::abs(core.phi[5]));
-    // The twist reconstruction is proportional to the load (sec. 5.4.2: always linear).
-    EXPECT_NEAR((row.phi_linear / row.magnitude) / (study.rows[0].phi_linear / study.rows[0].magnitude), 1.0, 1e-9);
+    // The twist reconstruction is proportional to the load (sec. 5.4.2: always linear), up to what
+    // the transverse-shear passes add at second order (the rotation by phi): 0.17 % at 1e4 N here.
+    EXPECT_NEAR((row.phi_linear / row.magnitude) / (study.rows[0].phi_linear / study.rows[0].magnitude), 1.0, 5e-3);
   }
   EXPECT_THROW(decades(3, 2), InputError);
 }

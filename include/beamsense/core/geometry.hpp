@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "beamsense/core/enum_names.hpp"
@@ -27,6 +28,11 @@ struct SectionPoint {
   /// [m] torsion coefficient: engineering shear strain along the tangent per unit
   /// elastic twist rate, gamma = g * phi' (CONVENTIONS.md; circle: g = R).
   double g = 0.0;
+  /// [1/N] engineering shear strain along the tangent per newton of transverse shear force
+  /// along +eta (+zeta) through the flexural centre: gamma = g phi' + h_eta V_eta + h_zeta V_zeta
+  /// (docs/method.md "Transverse shear"). From the section analysis and G; 0: the thesis's model.
+  double h_eta = 0.0;
+  double h_zeta = 0.0;  ///< [1/N]
 };
 
 /// Geometric and stiffness-related properties of a homogeneous section, in the section frame.
@@ -59,6 +65,13 @@ class Section {
   /// (t_eta, t_zeta): from the section's warping (Prandtl stress function), or the
   /// documented estimate of the section type.
   virtual double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const = 0;
+  /// [1/N] (h_eta, h_zeta) of SectionPoint at a surface point with unit tangent, for the shear
+  /// modulus G [Pa]. The closed-form sections have none: (0, 0), the thesis's gamma = g phi';
+  /// the section analysis (AnalysedSection) gives them.
+  virtual std::pair<double, double> shear_force_coefficients(double /*eta*/, double /*zeta*/, double /*t_eta*/,
+                                                             double /*t_zeta*/, double /*G*/) const {
+    return {0.0, 0.0};
+  }
   /// Closed outline of the section, counter-clockwise, in the section frame [m]
   /// (`count` points; used by plots and meshers).
   virtual std::vector<std::pair<double, double>> outline(int count) const = 0;
@@ -255,10 +268,22 @@ class Twist {
   std::shared_ptr<const detail::CubicSpline> table_;  // table: the interpolating spline
 };
 
+/// Section-frame bending stiffness about the centroid [N m^2]: E times [[int eta^2, int eta zeta],
+/// [int eta zeta, int zeta^2]] dA, eta and zeta measured from the centroid. It turns curvature
+/// slopes into shear forces, V = -EI a' (docs/method.md "Transverse shear"); all zero: unknown.
+struct BendingStiffness {
+  double eta = 0.0;      ///< E I_eta (chordwise bending)
+  double zeta = 0.0;     ///< E I_zeta (flapwise bending)
+  double product = 0.0;  ///< E I_eta_zeta
+  bool known() const { return eta > 0.0 && zeta > 0.0; }
+};
+
 /// The beam: length and built-in twist. Root clamped at xi = 0, tip at xi = length.
 struct Beam {
   double length = 1.0;  ///< [m]
   Twist twist;
+  /// Uniform along the span; used only by the transverse-shear term of the shear gauges.
+  BendingStiffness bending_stiffness;
 };
 
 }  // namespace beamsense

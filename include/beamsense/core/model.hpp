@@ -34,6 +34,14 @@ enum class AxialStretch {
 inline constexpr EnumNameTable<AxialStretch, 2> kAxialStretchNames{
     {{AxialStretch::inextensible, "inextensible"}, {AxialStretch::measured, "measured"}}};
 
+/// How the shear gauges' readings are modelled in the solve (docs/method.md "Transverse shear").
+enum class ShearModel {
+  torsion_only,       ///< the thesis: gamma_k = g_k phi' (eq. 2.10), torsion solved once, before bending
+  transverse_shear,   ///< gamma_k = g_k phi' + h_k . V, V from the bending fit; fixed-point passes
+};
+inline constexpr EnumNameTable<ShearModel, 2> kShearModelNames{
+    {{ShearModel::torsion_only, "torsion-only"}, {ShearModel::transverse_shear, "transverse-shear"}}};
+
 /// Options fixed when the model is built (per-call inputs go to `solve`).
 struct ModelOptions {
   /// Keep the thesis's minimum-norm answer when the layout cannot determine the modes
@@ -58,6 +66,12 @@ struct ModelOptions {
   bool exclude_failed_channels = true;
   /// Singular values below rank_tolerance * largest are treated as zero.
   double rank_tolerance = 1e-10;
+  /// transverse_shear takes effect only where it can: torsion modes, bending modes, a known
+  /// Beam::bending_stiffness and a sensor with h != 0 (otherwise the model notes why it is off).
+  ShearModel shear_model = ShearModel::transverse_shear;
+  /// Fixed-point passes after the uncoupled solve (transverse_shear only), >= 1: each removes
+  /// h . V of the previous bending fit from the shear readings and solves torsion and bending again.
+  int coupling_passes = 2;
 };
 
 /// Condition numbers kept from the pseudo-inverses (largest / smallest kept singular value).
@@ -126,6 +140,16 @@ struct Model {
   // ---- bending fit (eq. 2.15-2.16) ----
   Eigen::MatrixXd Nv, Nw;             ///< (stations x modes): n_v'', n_w'' at the stations
   Eigen::MatrixXd Nv_pinv, Nw_pinv;   ///< (modes x stations)
+
+  // ---- transverse shear (ShearModel::transverse_shear; docs/method.md) ----
+  /// True when the solve runs the coupled passes (the option is on and the data allow it).
+  bool shear_coupled = false;
+  /// (stations x modes): n''' at the stations, for the slope of the fitted curvature.
+  Eigen::MatrixXd Nv3, Nw3;
+  std::vector<int> shear_row_station;  ///< station of each row of A_t
+  /// (shear rows x 2): gamma_V = p . R_b^T kappa' + omega q . R_b^T kappa, with p = -EI h and
+  /// q = -K h (strain_model.hpp's transverse_shear_force), h = (h_eta, h_zeta) of the row's sensor.
+  Eigen::MatrixXd shear_p, shear_q;
 
   // ---- station values of the shape functions and twist ----
   Eigen::VectorXd theta_station, dtheta_station;   ///< built-in twist at the stations

@@ -26,8 +26,9 @@ class ModeSet {
   /// Number of modes in the set.
   virtual int count() const = 0;
   /// Writes d^k n_i / dxi^k at `xi` [m] for every mode i into `out` (size count()),
-  /// k = `derivative` in {0, 1, 2}. Units: n is dimensionless (bending: per unit tip
-  /// displacement; torsion: per unit tip rotation), n' in 1/m, n'' in 1/m^2.
+  /// k = `derivative` in {0, 1, 2, 3}. Units: n is dimensionless (bending: per unit tip
+  /// displacement; torsion: per unit tip rotation), n' in 1/m, n'' in 1/m^2, n''' in 1/m^3
+  /// (the slope of the curvature, for the transverse shear force V = -EI n''' r).
   virtual void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const = 0;
   /// Short description for logs and reports ("analytic cantilever bending, 5 modes").
   virtual std::string describe() const = 0;
@@ -91,7 +92,6 @@ class CantileverStaticShapes final : public ModeSet {
   /// @throws InputError if length <= 0 or count < 0
   CantileverStaticShapes(double length, int count, Kind kind);
   int count() const override { return count_; }
-  /// derivative in {0, 1, 2, 3} (0 beyond)
   void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const override;
   std::string describe() const override;
   /// The exponent of shape i's twist rate (torsion) or curvature (bending) in (1 - s).

@@ -25,6 +25,9 @@ struct SolveSummary {
   double curvature_residual = 0.0;   ///< ||N r - kappa|| over both directions [1/m]
   int excluded = 0;                  ///< channels left out of this frame (plan and failed readings)
   int dropped_modes = 0;             ///< modes the plan had to drop (0: all the model's modes)
+  /// Transverse-shear model: max over shear rows of the change of h . V in the last pass
+  /// (engineering shear strain); its ratio to max |h . V| shows the convergence. 0 uncoupled.
+  double coupling_change = 0.0;
   /// The plan the frame was solved with: nullptr (all channels), the caller's, or one of
   /// model.exclusion_plans (a failed reading; ModelOptions::exclude_failed_channels).
   const ExclusionPlan* plan = nullptr;
@@ -52,6 +55,10 @@ struct Workspace {
   SolveSummary summary;
   // Intermediate results, kept because they are useful (fault detection, uncertainty).
   Eigen::VectorXd gamma;               ///< shear readings in A_t row order
+  /// The transverse-shear part h . V of each shear row (zero uncoupled): torsion is fitted to
+  /// gamma - gamma_shear.
+  Eigen::VectorXd gamma_shear;
+  Eigen::VectorXd gamma_torsion;       ///< scratch: gamma - gamma_shear
   Eigen::VectorXd q;                   ///< torsion modal coordinates (eq. 2.20)
   Eigen::VectorXd phi_station, dphi_station;
   Eigen::VectorXd common_strain;       ///< c0 per station: u' + (v'^2 + w'^2)/2
@@ -75,7 +82,10 @@ struct Workspace {
 /// Reconstructs one frame. `channels` holds model.n_channels strains in canonical order.
 /// Torsion first (q, phi, phi' at the stations), then each station's axial least squares
 /// with the 2nd-order correction R_k^2 (theta' phi' + phi'^2/2) and the rotation by
-/// theta + phi, then r = N^+ kappa; finally the shape at the model's points.
+/// theta + phi, then r = N^+ kappa. With model.shear_coupled, ModelOptions::coupling_passes
+/// times: the transverse shear h . V of that bending fit is taken off the shear readings and
+/// torsion and bending are solved again (docs/method.md "Transverse shear"). Finally the shape
+/// at the model's points.
 ///
 /// `plan` (optional, e.g. from make_exclusion_plan or the fault monitor) leaves channels out;
 /// their readings are not read. A NaN/Inf/implausible reading of a channel the plan keeps

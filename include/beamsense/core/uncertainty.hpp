@@ -11,8 +11,9 @@
 /// The dependence of T on phi' and of R_b on phi (both linear in q) enters to first order:
 ///   d kappa_v = c dp1 - s dp2 - kappa_w dphi,   d kappa_w = s dp1 + c dp2 + kappa_v dphi,
 ///   d e_k = d eps_k - R_k^2 (theta' + phi') d phi'.
-/// Exact kinematics integrates the curvatures nonlinearly: its Jacobian is taken by central
-/// differences of solve() instead (`analytic` is false in the result).
+/// Exact kinematics integrates the curvatures nonlinearly, and the transverse-shear model couples
+/// torsion and bending through fixed-point passes: their Jacobian is taken by central differences
+/// of solve() instead (`analytic` is false in the result).
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,8 +28,8 @@ struct ShapeJacobian {
 };
 
 /// Analytic first-order Jacobian of solve() at the operating point `channels`
-/// (small-slope kinematics). @throws InputError for a wrong size, non-finite channels or an
-/// exact-kinematics model
+/// (small-slope kinematics, torsion-only shear model). @throws InputError for a wrong size,
+/// non-finite channels, an exact-kinematics model or a model with Model::shear_coupled
 ShapeJacobian shape_jacobian(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& channels);
 
 /// Central finite differences of solve(): step h_k = relative_step * max(|c_k|, max_j |c_j|, 1e-12).

@@ -168,6 +168,10 @@ class AnalysedSection final : public Section {
   /// The FE g at the point (surface_coefficients().g).
   /// @throws InputError if the point is not in the section or the tangent is zero
   double torsion_coefficient(double eta, double zeta, double t_eta, double t_zeta) const override;
+  /// The FE h_eta, h_zeta at the point (surface_coefficients()).
+  /// @throws InputError if the point is not in the section, the tangent is zero or G <= 0
+  std::pair<double, double> shear_force_coefficients(double eta, double zeta, double t_eta, double t_zeta,
+                                                     double G) const override;
   std::vector<std::pair<double, double>> outline(int count) const override { return geometry_->outline(count); }
   double perimeter() const override { return geometry_->perimeter(); }
   SectionPoint surface_at_arc(double s) const override { return geometry_->surface_at_arc(s); }
