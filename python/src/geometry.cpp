@@ -27,11 +27,11 @@ void init_geometry(py::module_& m) {
   py::class_<SectionPoint>(m, "SectionPoint",
                            "A point of a cross-section where a sensor sits, in the section frame "
                            "(CONVENTIONS.md).")
-      .def(py::init([](double eta, double zeta, double t_eta, double t_zeta, double g) {
-             return SectionPoint{eta, zeta, t_eta, t_zeta, g};
+      .def(py::init([](double eta, double zeta, double t_eta, double t_zeta, double g, double h_eta, double h_zeta) {
+             return SectionPoint{eta, zeta, t_eta, t_zeta, g, h_eta, h_zeta};
            }),
            py::arg("eta") = 0.0, py::arg("zeta") = 0.0, py::arg("t_eta") = 0.0, py::arg("t_zeta") = 0.0,
-           py::arg("g") = 0.0)
+           py::arg("g") = 0.0, py::arg("h_eta") = 0.0, py::arg("h_zeta") = 0.0)
       .def_readwrite("eta", &SectionPoint::eta, "[m] position along eta from the elastic axis")
       .def_readwrite("zeta", &SectionPoint::zeta, "[m] position along zeta from the elastic axis")
       .def_readwrite("t_eta", &SectionPoint::t_eta, "unit surface tangent, eta component (counter-clockwise)")
@@ -39,6 +39,10 @@ void init_geometry(py::module_& m) {
       .def_readwrite("g", &SectionPoint::g,
                      "[m] torsion coefficient: engineering shear strain per unit elastic twist rate, "
                      "gamma = g phi' (circle: g = R)")
+      .def_readwrite("h_eta", &SectionPoint::h_eta,
+                     "[1/N] engineering shear strain along the tangent per newton of shear force along +eta "
+                     "(gamma = g phi' + h_eta V_eta + h_zeta V_zeta; docs/method.md)")
+      .def_readwrite("h_zeta", &SectionPoint::h_zeta, "[1/N] the same for a shear force along +zeta")
       .def("__repr__", &point_repr);
 
   py::class_<SectionProperties>(m, "SectionProperties",

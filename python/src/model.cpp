@@ -100,6 +100,8 @@ py::dict reconstruct(PyModel& self, const py::object& frame, double time) {
   out["common_strain"] = vec(ws.common_strain);
   out["phi_station"] = vec(ws.phi_station);
   out["dphi_station"] = vec(ws.dphi_station);
+  out["gamma_shear"] = vec(ws.gamma_shear);
+  out["coupling_change"] = s.coupling_change;
   return out;
 }
 
@@ -302,6 +304,20 @@ void init_model(py::module_& m) {
       .def_property_readonly("dtorsion_station",
                              view([](const Model& x) -> const auto& { return x.dtorsion_station; }), ref,
                              "(stations x n_torsion) n_phi' at the stations [1/m]")
+      .def_property_readonly("shear_coupled", [](const PyModel& p) { return p.model.shear_coupled; },
+                             "True when the solve runs the transverse-shear passes (docs/method.md)")
+      .def_property_readonly("Nv3", view([](const Model& x) -> const auto& { return x.Nv3; }), ref,
+                             "(stations x chordwise modes) n_v''' at the stations [1/m^3] (empty uncoupled)")
+      .def_property_readonly("Nw3", view([](const Model& x) -> const auto& { return x.Nw3; }), ref,
+                             "(stations x flapwise modes) n_w''' at the stations [1/m^3] (empty uncoupled)")
+      .def_property_readonly("shear_p", view([](const Model& x) -> const auto& { return x.shear_p; }), ref,
+                             "(shear rows x 2) p = -EI h: gamma_V = p . R_b^T kappa' + omega q . R_b^T kappa")
+      .def_property_readonly("shear_q", view([](const Model& x) -> const auto& { return x.shear_q; }), ref,
+                             "(shear rows x 2) q = -(J EI - EI J) h")
+      .def_property_readonly("shear_row_station", [](const PyModel& p) { return p.model.shear_row_station; },
+                             "station index of each row of At")
+      .def_property_readonly("dtheta_station", view([](const Model& x) -> const auto& { return x.dtheta_station; }),
+                             ref, "[rad/m] built-in twist rate at the stations")
       .def_property_readonly("out_v", view([](const Model& x) -> const auto& { return x.out_v; }), ref,
                              "(points x chordwise modes) n_v at the points")
       .def_property_readonly("out_dv", view([](const Model& x) -> const auto& { return x.out_dv; }), ref,
@@ -318,7 +334,8 @@ void init_model(py::module_& m) {
            "(n_points each); ok, status (message), bad_channel (index or -1), bad_channel_name; the "
            "residuals torsion_residual, axial_residual (strain), curvature_residual [1/m]; and the "
            "intermediate q, r_v, r_w (modal coordinates), kappa_v, kappa_w [1/m], common_strain, "
-           "phi_station [rad], dphi_station [rad/m]; excluded (channels left out), dropped_modes. A NaN, Inf "
+           "phi_station [rad], dphi_station [rad/m]; gamma_shear (the transverse-shear part of each shear row, "
+           "docs/method.md) and coupling_change; excluded (channels left out), dropped_modes. A NaN, Inf "
            "or implausible reading is left out when the model has a plan without it (one channel, one "
            "rosette, one station: ok=True, bad_channel names it); otherwise ok=False and NaN shapes.")
       .def("reconstruct_batch", &reconstruct_batch, py::arg("frames"), py::arg("times") = py::none(),

@@ -65,9 +65,23 @@ def test_reconstruct_steps_match_numpy_of_the_matrices(model):
     frame = strains[0]
     shape = model.reconstruct(frame, time=2.5)
     assert shape["ok"] and shape["status"] == "ok" and shape["time"] == 2.5
-    # eq. 2.20: q = A_t^+ gamma
+    # eq. 2.20 on the readings less their transverse-shear part: q = A_t^+ (gamma - gamma_V)
     gamma = frame[model.shear_channel]
-    np.testing.assert_allclose(shape["q"], model.At_pinv @ gamma, rtol=1e-12, atol=1e-14)
+    assert model.shear_coupled
+    np.testing.assert_allclose(shape["q"], model.At_pinv @ (gamma - shape["gamma_shear"]), rtol=1e-12, atol=1e-14)
+    # gamma_V from the model's matrices, in numpy (docs/method.md "Transverse shear"): the last
+    # pass used the bending fit before it, so recompute from this fit and compare loosely
+    s = np.array(model.shear_row_station)
+    kv, kw = model.Nv[s] @ shape["r_v"], model.Nw[s] @ shape["r_w"]
+    dv, dw = model.Nv3[s] @ shape["r_v"], model.Nw3[s] @ shape["r_w"]
+    b = model.theta_station[s] + shape["phi_station"][s]
+    om = model.dtheta_station[s] + shape["dphi_station"][s]
+    c, sn = np.cos(b), np.sin(b)
+    a = np.stack([c * kv + sn * kw, -sn * kv + c * kw], axis=1)
+    d = np.stack([c * dv + sn * dw, -sn * dv + c * dw], axis=1)
+    gv = (model.shear_p * d).sum(axis=1) + om * (model.shear_q * a).sum(axis=1)
+    np.testing.assert_allclose(shape["gamma_shear"], gv, rtol=1e-3, atol=1e-3 * np.abs(gv).max())
+    assert np.abs(gv).max() > 0.1 * np.abs(gamma).max()  # the correction matters in this case
     # eq. 2.16: r = N^+ kappa, then small-slope v = n_v r_v at the points
     np.testing.assert_allclose(shape["r_v"], model.Nv_pinv @ shape["kappa_v"], rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(shape["v"], model.out_v @ shape["r_v"], rtol=1e-12, atol=1e-15)

@@ -7,13 +7,26 @@ import beamsense
 LOAD = dict(Fy=-1e4, Fz=-1e4, Mt=1e3)
 
 
+@pytest.fixture(scope="module")
+def thesis_model(tmp_path_factory):
+    """The example with the thesis's shear model (torsion only): the analytic Jacobian's solve."""
+    from conftest import EXAMPLE
+
+    text = EXAMPLE.read_text().replace("output_points: [0.91]", "output_points: [0.91]\n  shear_model: torsion-only")
+    path = tmp_path_factory.mktemp("thesis") / "circular-beam.yaml"
+    path.write_text(text)
+    m = beamsense.Model.from_config(str(path))
+    assert not m.shear_coupled
+    return m
+
+
 def test_predicted_std_matches_monte_carlo_of_the_batch(model):
     amplitude = 0.002  # small noise: the first-order prediction holds
     clean, _ = beamsense.simulate(model, load=LOAD)
     noisy, _ = beamsense.simulate(model, load=LOAD, noise=amplitude, frames=4000, seed=11)
     batch = model.reconstruct_batch(noisy)
     predicted = beamsense.predict_uncertainty(model, clean[0], beamsense.uniform_sigma(amplitude), relative=True)
-    assert predicted["analytic"]
+    assert model.shear_coupled and not predicted["analytic"]  # the coupled solve: central differences
     for key in ("v", "w", "phi"):
         mc = batch[key].std(axis=0, ddof=1)
         np.testing.assert_allclose(predicted["std_" + key], mc, rtol=0.10, err_msg=key)
@@ -23,7 +36,8 @@ def test_predicted_std_matches_monte_carlo_of_the_batch(model):
     np.testing.assert_allclose(np.sqrt(np.diag(cov))[p:2 * p], predicted["std_w"], rtol=1e-12)
 
 
-def test_per_channel_sigma_and_absolute_noise(model):
+def test_per_channel_sigma_and_absolute_noise(thesis_model):
+    model = thesis_model
     clean, _ = beamsense.simulate(model, load=LOAD)
     J = beamsense.shape_jacobian(model, clean[0])
     sigma = np.linspace(1e-7, 3e-7, model.n_channels)
@@ -33,7 +47,10 @@ def test_per_channel_sigma_and_absolute_noise(model):
         beamsense.predict_uncertainty(model, clean[0], np.ones(3))
 
 
-def test_jacobian_matches_central_differences_of_reconstruct(model):
+def test_jacobian_matches_central_differences_of_reconstruct(thesis_model, model):
+    with pytest.raises(beamsense.InputError, match="torsion-only shear model"):
+        beamsense.shape_jacobian(model, np.zeros(model.n_channels))
+    model = thesis_model
     clean, _ = beamsense.simulate(model, load=LOAD)
     x = clean[0]
     J = beamsense.shape_jacobian(model, x)

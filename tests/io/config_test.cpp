@@ -681,6 +681,53 @@ TEST(ConfigErrors, YamlSyntaxError) {
             "starts at line 8); expected well-formed YAML");
 }
 
+// The transverse-shear data (docs/method.md): EI about the centroid from E, and every rosette's h
+// from the analysis, against the exact elasticity solution of a circle (Timoshenko & Goodier,
+// sec. 124): at the end of the neutral axis, tau = (1 + 2 nu) / (1 + nu) V / A.
+TEST(Config, TransverseShearDataOfTheCircle) {
+  const Config c = parse_config(kBase, "test.yaml");
+  const double d = 0.0725, R = d / 2, A = kPi * R * R, E = 71.7e9, G = 26.9e9, nu = E / (2 * G) - 1;
+  EXPECT_NEAR(c.beam.bending_stiffness.eta, E * kPi * std::pow(d, 4) / 64, 1e-9 * E * std::pow(d, 4));
+  EXPECT_NEAR(c.beam.bending_stiffness.zeta, c.beam.bending_stiffness.eta, 1e-12 * c.beam.bending_stiffness.eta);
+  EXPECT_NEAR(c.beam.bending_stiffness.product, 0.0, 1e-9 * c.beam.bending_stiffness.eta);
+  const SectionPoint& top = c.layout.stations[0].sensors[0].point;  // 90 deg: tangent -eta
+  const double exact = (1 + 2 * nu) / (1 + nu) / (A * G);
+  EXPECT_NEAR(top.h_eta, -exact, 2e-3 * exact);  // the default mesh: within 0.2 %
+  EXPECT_NEAR(top.h_zeta, 0.0, 1e-3 * exact);    // no shear flow of V_zeta at its extreme fibre
+  EXPECT_EQ(c.options.shear_model, ShearModel::transverse_shear);
+  EXPECT_TRUE(build_model(c).shear_coupled);
+  // Closed-form coefficients have no h: the model is the thesis's and says so.
+  const Config closed = parse_config(with("diameter: 0.0725", "diameter: 0.0725\n  coefficients: closed_form"),
+                                     "test.yaml");
+  EXPECT_EQ(closed.layout.stations[0].sensors[0].point.h_eta, 0.0);
+  const Model m = build_model(closed);
+  EXPECT_FALSE(m.shear_coupled);
+  ASSERT_FALSE(m.notes.empty());
+  EXPECT_NE(m.notes.back().find("transverse shear not modelled"), std::string::npos) << m.notes.back();
+  // An explicit h overrides; torsion-only and the passes are read.
+  const Config given = parse_config(
+      with("angle_deg: 90}", "angle_deg: 90, h: [1e-8, -2e-9]}") + "", "test.yaml");
+  EXPECT_EQ(given.layout.stations[0].sensors[0].point.h_eta, 1e-8);
+  EXPECT_EQ(given.layout.stations[0].sensors[0].point.h_zeta, -2e-9);
+  const Config only = parse_config(
+      with("options: {output_points: [0.91]}", "options: {shear_model: torsion_only, coupling_passes: 5}"),
+      "test.yaml");
+  EXPECT_EQ(only.options.shear_model, ShearModel::torsion_only);
+  EXPECT_EQ(only.options.coupling_passes, 5);
+  EXPECT_FALSE(build_model(only).shear_coupled);
+}
+
+TEST(ConfigErrors, TransverseShearKeys) {
+  EXPECT_EQ(error_of(with("angle_deg: 90}", "angle_deg: 90, h: [1e-8]}")),
+            "test.yaml:10: sensors[0].h: the list has 1 entry; expected [h_eta, h_zeta] in 1/N (shear strain per "
+            "newton of shear force)");
+  EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {coupling_passes: 0}")),
+            "test.yaml:17: options.coupling_passes: 0 is outside 1..20; expected an integer in 1..20");
+  EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {shear_model: shear}")),
+            "test.yaml:17: options.shear_model: unknown shear model 'shear'; expected torsion-only or "
+            "transverse-shear");
+}
+
 TEST(ConfigErrors, UnknownOptionValue) {
   EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {kinematics: exakt}")),
             "test.yaml:17: options.kinematics: unknown kinematics 'exakt' (did you mean 'exact'?); expected "
