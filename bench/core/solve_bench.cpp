@@ -39,8 +39,10 @@ struct Case {
 };
 
 /// steps > 0 overrides the exact kinematics' integration_steps (the accuracy/speed knob).
-Case make_case(const char* name, Config config, Kinematics kinematics, int steps = 0, int order = 2) {
+Case make_case(const char* name, Config config, Kinematics kinematics, int steps = 0, int order = 2,
+               ShearModel shear = ShearModel::transverse_shear) {
   config.options.kinematics = kinematics;
+  config.options.shear_model = shear;
   config.options.integration_order = order;
   if (steps > 0) config.options.integration_steps = steps;
   Case c{name, build_model(config), {}};
@@ -132,6 +134,10 @@ int main(int argc, char** argv) {
     const Config config = load_config(config_path);
     g_cases.push_back(make_case("small_slope", config, Kinematics::small_slope));
     g_cases.push_back(make_case("exact", config, Kinematics::exact));
+    // The thesis's uncoupled solve (docs/method.md "Transverse shear"): the cost of the passes.
+    g_cases.push_back(make_case("small_slope_torsion_only", config, Kinematics::small_slope, 0, 2,
+                                ShearModel::torsion_only));
+    g_cases.push_back(make_case("exact_torsion_only", config, Kinematics::exact, 0, 2, ShearModel::torsion_only));
     g_cases.push_back(make_case("exact_16_steps", config, Kinematics::exact, 16));
     g_cases.push_back(make_case("exact_64_steps", config, Kinematics::exact, 64));
     g_cases.push_back(make_case("exact_400_steps", config, Kinematics::exact, 400));
