@@ -91,6 +91,8 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
     m.theta_station[s] = m.beam.twist.theta(xs[static_cast<std::size_t>(s)]);
     m.dtheta_station[s] = m.beam.twist.rate(xs[static_cast<std::size_t>(s)]);
   }
+  m.cos_theta_station = m.theta_station.array().cos();
+  m.sin_theta_station = m.theta_station.array().sin();
   m.torsion_station = eval(m.modes.torsion, xs, 0);
   m.dtorsion_station = eval(m.modes.torsion, xs, 1);
   const int rows_t = static_cast<int>(m.shear_channel.size());
@@ -131,6 +133,7 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
   m.D.resize(static_cast<std::size_t>(S));
   m.radius2.resize(static_cast<std::size_t>(S));
   m.conditioning.station.assign(static_cast<std::size_t>(S), 0.0);
+  m.D_pinv_r2 = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, S);
   for (int s = 0; s < S; ++s) {
     const auto& idx = m.axial_channel[static_cast<std::size_t>(s)];
     const int ms = static_cast<int>(idx.size());
@@ -159,6 +162,7 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
       m.notes.push_back("underdetermined station (minimum norm): " + why);
     }
     m.D_pinv[static_cast<std::size_t>(s)] = p.matrix;
+    m.D_pinv_r2.col(s) = p.matrix * r2;
     m.D[static_cast<std::size_t>(s)] = std::move(D);
     m.radius2[static_cast<std::size_t>(s)] = std::move(r2);
   }

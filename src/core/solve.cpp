@@ -85,6 +85,8 @@ Workspace::Workspace(const Model& m) {
   kappa_v = Eigen::VectorXd::Zero(S);
   kappa_w = Eigen::VectorXd::Zero(S);
   station_fit = Eigen::VectorXd::Zero(S);
+  station_p0 = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, S);
+  cos_b_station = sin_b_station = fit_ddv = fit_ddw = fit_dddv = fit_dddw = station_fit;
   r_v = Eigen::VectorXd::Zero(m.n_chordwise);
   r_w = Eigen::VectorXd::Zero(m.n_flapwise);
   axial = Eigen::VectorXd::Zero(m.max_axial);
@@ -102,11 +104,12 @@ bool Workspace::fits(const Model& m) const noexcept {
   const auto samples = static_cast<Eigen::Index>(m.grid_dtheta.size());  // midpoints, or nodes + midpoints
   for (const Eigen::VectorXd* v : {&shape.v, &shape.w, &shape.phi, &shape.dv, &shape.dw, &shape.u})
     if (v->size() != P) return false;
-  for (const Eigen::VectorXd* v : {&phi_station, &dphi_station, &common_strain, &kappa_v, &kappa_w, &station_fit})
+  for (const Eigen::VectorXd* v : {&phi_station, &dphi_station, &common_strain, &kappa_v, &kappa_w, &station_fit,
+                                   &cos_b_station, &sin_b_station, &fit_ddv, &fit_ddw, &fit_dddv, &fit_dddw})
     if (v->size() != S) return false;
   for (const Eigen::VectorXd* v : {&grid_ddv, &grid_ddw, &grid_phi, &grid_dphi, &grid_stretch, &grid_a_eta, &grid_a_zeta})
     if (v->size() != samples) return false;
-  if (common_scratch.size() != S || residual.size() != m.n_residuals ||
+  if (common_scratch.size() != S || residual.size() != m.n_residuals || station_p0.cols() != S ||
       excluded_scratch.capacity() < static_cast<std::size_t>(m.n_channels))
     return false;
   return gamma.size() == static_cast<Eigen::Index>(m.shear_channel.size()) && torsion_fit.size() == gamma.size() &&
@@ -406,9 +409,12 @@ SolveStatus failed_readings(const Model& m, Workspace& ws, const Eigen::Ref<cons
 }
 
 /// Stages 1-3 of the solve (torsion, the stations' axial problems, the bending fit) on the shear
-/// readings ws.gamma less ws.gamma_shear; writes the residuals and the summary's residual norms.
+/// readings ws.gamma less ws.gamma_shear. Pass 0 solves each station's axial problem and keeps
+/// p0 = D^+ eps (the part that does not depend on the twist); later passes only redo
+/// p = p0 - T D^+ R^2 for the new twist. The `final` pass writes the residuals and the summary's
+/// residual norms.
 void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& ch,
-                 const ExclusionPlan* plan, SolveSummary& sum) noexcept {
+                 const ExclusionPlan* plan, SolveSummary& sum, int pass, bool final) noexcept {
   const Eigen::MatrixXd& At_pinv = plan ? plan->At_pinv : m.At_pinv;
   const Eigen::MatrixXd& Nv_pinv = plan ? plan->Nv_pinv : m.Nv_pinv;
   const Eigen::MatrixXd& Nw_pinv = plan ? plan->Nw_pinv : m.Nw_pinv;
@@ -420,10 +426,12 @@ void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::Ve
   if (m.n_torsion > 0) {
     ws.gamma_torsion = ws.gamma - ws.gamma_shear;
     ws.q.noalias() = At_pinv * ws.gamma_torsion;
-    ws.torsion_fit.noalias() = m.At * ws.q;
-    res.head(rows_t) = ws.torsion_fit - ws.gamma_torsion;
-    if (plan) res.head(rows_t).array() *= plan->shear_weight.array();
-    sum.torsion_residual = res.head(rows_t).norm();
+    if (final) {
+      ws.torsion_fit.noalias() = m.At * ws.q;
+      res.head(rows_t) = ws.torsion_fit - ws.gamma_torsion;
+      if (plan) res.head(rows_t).array() *= plan->shear_weight.array();
+      sum.torsion_residual = res.head(rows_t).norm();
+    }
     ws.phi_station.noalias() = m.torsion_station * ws.q;
     ws.dphi_station.noalias() = m.dtorsion_station * ws.q;
   } else {
@@ -442,28 +450,43 @@ void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::Ve
     const double T = m.dtheta_station[s] * dphi + 0.5 * dphi * dphi;
     const Eigen::VectorXd& r2 = m.radius2[su];
     auto r = res.segment(m.axial_offset[su], ms);
+    // D^+ R^2: how the station's solution moves with the 2nd-order term T.
+    const Eigen::Vector3d w2 = plan ? Eigen::Vector3d(plan->D_pinv[su] * r2) : Eigen::Vector3d(m.D_pinv_r2.col(s));
     Eigen::Vector3d p;
-    if (plan) {
-      const Eigen::VectorXd& w = plan->axial_weight[su];
-      for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = w[k] > 0.0 ? ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T : 0.0;
-      p = plan->D_pinv[su] * ws.axial.head(ms);
-      ws.axial_fit.head(ms).noalias() = m.D[su] * p;
-      r = (ws.axial_fit.head(ms) - ws.axial.head(ms)).cwiseProduct(w);
-    } else {
-      for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T;
-      p = m.D_pinv[su] * ws.axial.head(ms);
-      ws.axial_fit.head(ms).noalias() = m.D[su] * p;
-      r = ws.axial_fit.head(ms) - ws.axial.head(ms);
+    if (pass == 0 || final) {
+      if (plan) {
+        const Eigen::VectorXd& w = plan->axial_weight[su];
+        for (Eigen::Index k = 0; k < ms; ++k)
+          ws.axial[k] = w[k] > 0.0 ? ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T : 0.0;
+      } else {
+        for (Eigen::Index k = 0; k < ms; ++k) ws.axial[k] = ch[idx[static_cast<std::size_t>(k)]] - r2[k] * T;
+      }
     }
-    // [a_eta, a_zeta] = R_b [v'', w'']  =>  [v'', w''] = R_b^T [a_eta, a_zeta], b = theta + phi.
-    const double b = m.theta_station[s] + ws.phi_station[s];
-    const double c = std::cos(b), sn = std::sin(b);
+    if (pass == 0) {
+      p = (plan ? plan->D_pinv[su] : m.D_pinv[su]) * ws.axial.head(ms);
+      ws.station_p0.col(s) = p + T * w2;
+    } else {
+      p = ws.station_p0.col(s) - T * w2;
+    }
+    if (final) {
+      ws.axial_fit.head(ms).noalias() = m.D[su] * p;
+      if (plan) r = (ws.axial_fit.head(ms) - ws.axial.head(ms)).cwiseProduct(plan->axial_weight[su]);
+      else r = ws.axial_fit.head(ms) - ws.axial.head(ms);
+      worst = std::max(worst, r.norm());
+    }
+    // [a_eta, a_zeta] = R_b [v'', w'']  =>  [v'', w''] = R_b^T [a_eta, a_zeta], b = theta + phi:
+    // cos b, sin b from theta's (precomputed) and phi's by the angle sum.
+    double cp, sp;
+    sincos_moderate(ws.phi_station[s], cp, sp);
+    const double c = m.cos_theta_station[s] * cp - m.sin_theta_station[s] * sp;
+    const double sn = m.sin_theta_station[s] * cp + m.cos_theta_station[s] * sp;
+    ws.cos_b_station[s] = c;
+    ws.sin_b_station[s] = sn;
     ws.common_strain[s] = p[0];
     ws.kappa_v[s] = c * p[1] - sn * p[2];
     ws.kappa_w[s] = sn * p[1] + c * p[2];
-    worst = std::max(worst, r.norm());
   }
-  sum.axial_residual = worst;
+  if (final) sum.axial_residual = worst;
   if (plan && plan->common_interpolation.size() > 0) {
     ws.common_scratch = ws.common_strain;
     ws.common_strain.noalias() = plan->common_interpolation * ws.common_scratch;
@@ -479,6 +502,7 @@ void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::Ve
       return 0.0;
     }
     r.noalias() = pinv * kappa;
+    if (!final) return 0.0;
     ws.station_fit.noalias() = N * r;
     out = ws.station_fit - kappa;
     if (plan) out.array() *= plan->station_weight.array();
@@ -486,8 +510,7 @@ void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::Ve
   };
   const double cres = curvature(m.Nv, Nv_pinv, ws.r_v, ws.kappa_v, m.n_chordwise, m.curvature_offset) +
                       curvature(m.Nw, Nw_pinv, ws.r_w, ws.kappa_w, m.n_flapwise, m.curvature_offset + S);
-  sum.curvature_residual = std::sqrt(cres);
-
+  if (final) sum.curvature_residual = std::sqrt(cres);
 }
 
 /// The transverse-shear part of every shear row from the current bending fit and twist,
@@ -495,17 +518,21 @@ void modal_solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::Ve
 /// shear_q); a left-out row stays zero. Returns the largest change.
 double update_shear_part(const Model& m, Workspace& ws, const ExclusionPlan* plan) noexcept {
   double change = 0.0;
+  // The fitted curvature and its slope at every station (n'' r, n''' r), in the section frame.
+  const auto fit = [](Eigen::VectorXd& out, const Eigen::MatrixXd& N, const Eigen::VectorXd& r) {
+    if (r.size() > 0) out.noalias() = N * r; else out.setZero();
+  };
+  fit(ws.fit_ddv, m.Nv, ws.r_v);
+  fit(ws.fit_ddw, m.Nw, ws.r_w);
+  fit(ws.fit_dddv, m.Nv3, ws.r_v);
+  fit(ws.fit_dddw, m.Nw3, ws.r_w);
   const auto rows = ws.gamma_shear.size();
   for (Eigen::Index i = 0; i < rows; ++i) {
     if (plan && !(plan->shear_weight[i] > 0.0)) continue;
     const int s = m.shear_row_station[static_cast<std::size_t>(i)];
-    const double ddv = m.n_chordwise > 0 ? m.Nv.row(s).dot(ws.r_v) : 0.0;
-    const double ddw = m.n_flapwise > 0 ? m.Nw.row(s).dot(ws.r_w) : 0.0;
-    const double dddv = m.n_chordwise > 0 ? m.Nv3.row(s).dot(ws.r_v) : 0.0;
-    const double dddw = m.n_flapwise > 0 ? m.Nw3.row(s).dot(ws.r_w) : 0.0;
-    const double b = m.theta_station[s] + ws.phi_station[s];
+    const double ddv = ws.fit_ddv[s], ddw = ws.fit_ddw[s], dddv = ws.fit_dddv[s], dddw = ws.fit_dddw[s];
     const double omega = m.dtheta_station[s] + ws.dphi_station[s];
-    const double c = std::cos(b), sn = std::sin(b);
+    const double c = ws.cos_b_station[s], sn = ws.sin_b_station[s];  // of the last stage 2
     const double a_eta = c * ddv + sn * ddw, a_zeta = -sn * ddv + c * ddw;
     const double d_eta = c * dddv + sn * dddw, d_zeta = -sn * dddv + c * dddw;
     const double g = m.shear_p(i, 0) * d_eta + m.shear_p(i, 1) * d_zeta +
@@ -559,12 +586,11 @@ SolveSummary solve(const Model& m, Workspace& ws, const Eigen::Ref<const Eigen::
     for (Eigen::Index i = 0; i < rows_t; ++i) ws.gamma[i] = ch[m.shear_channel[static_cast<std::size_t>(i)]];
   }
   ws.gamma_shear.setZero();
-  modal_solve(m, ws, ch, plan, sum);
-  if (m.shear_coupled) {
-    for (int pass = 0; pass < m.options.coupling_passes; ++pass) {
-      sum.coupling_change = update_shear_part(m, ws, plan);
-      modal_solve(m, ws, ch, plan, sum);
-    }
+  const int passes = m.shear_coupled ? m.options.coupling_passes : 0;
+  modal_solve(m, ws, ch, plan, sum, 0, passes == 0);
+  for (int pass = 1; pass <= passes; ++pass) {
+    sum.coupling_change = update_shear_part(m, ws, plan);
+    modal_solve(m, ws, ch, plan, sum, pass, pass == passes);
   }
 
   // ---- 4. shape at the model's points -------------------------------------------

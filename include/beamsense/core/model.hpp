@@ -71,7 +71,7 @@ struct ModelOptions {
   ShearModel shear_model = ShearModel::transverse_shear;
   /// Fixed-point passes after the uncoupled solve (transverse_shear only), >= 1: each removes
   /// h . V of the previous bending fit from the shear readings and solves torsion and bending again.
-  int coupling_passes = 2;
+  int coupling_passes = 1;
 };
 
 /// Condition numbers kept from the pseudo-inverses (largest / smallest kept singular value).
@@ -135,6 +135,8 @@ struct Model {
   /// [c0, a_eta, a_zeta]: the common axial strain and the section-frame curvatures.
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> D_pinv;
   std::vector<Eigen::MatrixXd> D;     ///< D_s itself (m_s x 3), for residuals
+  /// (3 x stations): D_s^+ R_k^2, the change of [c0, a_eta, a_zeta] per unit 2nd-order term T.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> D_pinv_r2;
   int max_axial = 0;                  ///< largest m_s (workspace scratch size)
 
   // ---- bending fit (eq. 2.15-2.16) ----
@@ -153,6 +155,7 @@ struct Model {
 
   // ---- station values of the shape functions and twist ----
   Eigen::VectorXd theta_station, dtheta_station;   ///< built-in twist at the stations
+  Eigen::VectorXd cos_theta_station, sin_theta_station;  ///< cos, sin of theta at the stations
   Eigen::MatrixXd torsion_station, dtorsion_station;  ///< n_phi, n_phi' at stations (s x nt)
 
   // ---- output points ----

@@ -68,6 +68,10 @@ struct Workspace {
   Eigen::VectorXd axial_fit;           ///< scratch: D_s p_s
   Eigen::VectorXd torsion_fit;         ///< scratch: A_t q
   Eigen::VectorXd station_fit;         ///< scratch: N r at the stations
+  Eigen::VectorXd cos_b_station, sin_b_station;  ///< cos, sin of theta + phi at the stations (stage 2)
+  /// scratch (3 x stations): each station's D_s^+ eps, the axial solution without the 2nd-order term
+  Eigen::Matrix<double, 3, Eigen::Dynamic> station_p0;
+  Eigen::VectorXd fit_ddv, fit_ddw, fit_dddv, fit_dddw;  ///< scratch: n'' r, n''' r at the stations
   Eigen::VectorXd common_scratch;      ///< scratch: c0 before interpolation (plans that leave out a station)
   /// The stage residuals, fit - data, zero where a channel or station is left out
   /// (layout: Model::n_residuals). The fault monitor's input.
