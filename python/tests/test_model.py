@@ -69,8 +69,8 @@ def test_reconstruct_steps_match_numpy_of_the_matrices(model):
     gamma = frame[model.shear_channel]
     assert model.shear_coupled
     np.testing.assert_allclose(shape["q"], model.At_pinv @ (gamma - shape["gamma_shear"]), rtol=1e-12, atol=1e-14)
-    # gamma_V from the model's matrices, in numpy (docs/method.md "Transverse shear"): the last
-    # pass used the bending fit before it, so recompute from this fit and compare loosely
+    # gamma_V from the model's matrices, in numpy (docs/method.md "Transverse shear"): the (one)
+    # pass used the bending fit before it, so this fit's gamma_V differs by the pass's change
     s = np.array(model.shear_row_station)
     kv, kw = model.Nv[s] @ shape["r_v"], model.Nw[s] @ shape["r_w"]
     dv, dw = model.Nv3[s] @ shape["r_v"], model.Nw3[s] @ shape["r_w"]
@@ -80,7 +80,9 @@ def test_reconstruct_steps_match_numpy_of_the_matrices(model):
     a = np.stack([c * kv + sn * kw, -sn * kv + c * kw], axis=1)
     d = np.stack([c * dv + sn * dw, -sn * dv + c * dw], axis=1)
     gv = (model.shear_p * d).sum(axis=1) + om * (model.shear_q * a).sum(axis=1)
-    np.testing.assert_allclose(shape["gamma_shear"], gv, rtol=1e-3, atol=1e-3 * np.abs(gv).max())
+    # one pass (the default): its change is the whole correction, from zero
+    assert shape["coupling_change"] == pytest.approx(np.abs(shape["gamma_shear"]).max(), rel=1e-12)
+    np.testing.assert_allclose(shape["gamma_shear"], gv, rtol=0, atol=0.05 * np.abs(gv).max())
     assert np.abs(gv).max() > 0.1 * np.abs(gamma).max()  # the correction matters in this case
     # eq. 2.16: r = N^+ kappa, then small-slope v = n_v r_v at the points
     np.testing.assert_allclose(shape["r_v"], model.Nv_pinv @ shape["kappa_v"], rtol=1e-12, atol=1e-14)
