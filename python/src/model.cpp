@@ -310,6 +310,11 @@ void init_model(py::module_& m) {
                              "(stations x chordwise modes) n_v''' at the stations [1/m^3] (empty uncoupled)")
       .def_property_readonly("Nw3", view([](const Model& x) -> const auto& { return x.Nw3; }), ref,
                              "(stations x flapwise modes) n_w''' at the stations [1/m^3] (empty uncoupled)")
+      .def_property_readonly("Qv", view([](const Model& x) -> const auto& { return x.Qv; }), ref,
+                             "(stations x stations) v''' at the stations from the station curvatures kappa_v "
+                             "(the fit of options.shear_force_modes modes)")
+      .def_property_readonly("Qw", view([](const Model& x) -> const auto& { return x.Qw; }), ref,
+                             "(stations x stations) the same for w'''")
       .def_property_readonly("shear_p", view([](const Model& x) -> const auto& { return x.shear_p; }), ref,
                              "(shear rows x 2) p = -EI h: gamma_V = p . R_b^T kappa' + omega q . R_b^T kappa")
       .def_property_readonly("shear_q", view([](const Model& x) -> const auto& { return x.shear_q; }), ref,

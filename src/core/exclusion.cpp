@@ -134,6 +134,22 @@ ExclusionPlan make_exclusion_plan(const Model& m, std::vector<int> excluded) {
   };
   p.chordwise_modes = bend(m.Nv, m.n_chordwise, "chordwise", p.Nv_pinv);
   p.flapwise_modes = bend(m.Nw, m.n_flapwise, "flapwise", p.Nw_pinv);
+  // Transverse shear: the slope map of Model::Qv over the stations this plan solves.
+  if (m.shear_coupled) {
+    auto slope_map = [&](const Eigen::MatrixXd& N, const Eigen::MatrixXd& N3, int kept) -> Eigen::MatrixXd {
+      const int wanted = m.options.shear_force_modes > 0 ? m.options.shear_force_modes : kept;
+      const int k = std::min(wanted, kept);
+      if (k <= 0) return Eigen::MatrixXd::Zero(S, S);
+      Eigen::MatrixXd Nm = N.leftCols(k);
+      for (int s = 0; s < S; ++s)
+        if (p.station_weight[s] == 0.0) Nm.row(s).setZero();
+      Eigen::MatrixXd pinv;
+      const int r = fallback_pinv(Nm, tol, keep_all, pinv);
+      return N3.leftCols(r) * pinv.topRows(r);
+    };
+    p.Qv = slope_map(m.Nv, m.Nv3, p.chordwise_modes);
+    p.Qw = slope_map(m.Nw, m.Nw3, p.flapwise_modes);
+  }
 
   std::string names;
   const std::vector<std::string> channel_names = m.layout.channel_names();

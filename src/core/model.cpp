@@ -43,6 +43,8 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
   if (!(options.max_abs_strain > 0.0))
     throw InputError(fmt::format("max_abs_strain must be a positive strain (or infinity to turn the check off), got {}",
                                  options.max_abs_strain));
+  if (options.shear_force_modes < 0)
+    throw InputError(fmt::format("shear_force_modes must be >= 0, got {}", options.shear_force_modes));
   if (options.coupling_passes < 1 || options.coupling_passes > 20)
     throw InputError(fmt::format("coupling_passes must be in 1..20, got {}", options.coupling_passes));
   if (options.integration_steps < 1)
@@ -228,6 +230,14 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
       m.shear_coupled = true;
       m.Nv3 = eval(m.modes.chordwise, xs, 3);
       m.Nw3 = eval(m.modes.flapwise, xs, 3);
+      const auto slope_map = [&](const Eigen::MatrixXd& N, const Eigen::MatrixXd& N3) -> Eigen::MatrixXd {
+        const Eigen::Index n = N.cols();
+        const Eigen::Index k = options.shear_force_modes > 0 ? std::min<Eigen::Index>(options.shear_force_modes, n) : n;
+        if (k == 0) return Eigen::MatrixXd::Zero(S, S);
+        return N3.leftCols(k) * pseudo_inverse(N.leftCols(k), tol).matrix;
+      };
+      m.Qv = slope_map(m.Nv, m.Nv3);
+      m.Qw = slope_map(m.Nw, m.Nw3);
     }
   }
 

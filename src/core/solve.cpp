@@ -524,8 +524,9 @@ double update_shear_part(const Model& m, Workspace& ws, const ExclusionPlan* pla
   };
   fit(ws.fit_ddv, m.Nv, ws.r_v);
   fit(ws.fit_ddw, m.Nw, ws.r_w);
-  fit(ws.fit_dddv, m.Nv3, ws.r_v);
-  fit(ws.fit_dddw, m.Nw3, ws.r_w);
+  // The slope map of ModelOptions::shear_force_modes (the plan's over the stations it keeps).
+  ws.fit_dddv.noalias() = (plan ? plan->Qv : m.Qv) * ws.kappa_v;
+  ws.fit_dddw.noalias() = (plan ? plan->Qw : m.Qw) * ws.kappa_w;
   const auto rows = ws.gamma_shear.size();
   for (Eigen::Index i = 0; i < rows; ++i) {
     if (plan && !(plan->shear_weight[i] > 0.0)) continue;

@@ -347,9 +347,15 @@ ModelOptions parse_options(const Value& v, double length) {
   static constexpr std::string_view keys[] = {"allow_underdetermined", "kinematics",        "axial_stretch",
                                               "output_points",         "integration_steps", "rank_tolerance",
                                               "integration_order",     "max_strain",        "shear_model",
-                                              "coupling_passes"};
+                                              "coupling_passes", "shear_force_modes"};
   v.check_keys(keys, "a map of model options (docs/config.md)");
   if (v.has("shear_model")) o.shear_model = v.get("shear_model").choice(kShearModelNames, "shear model");
+  if (v.has("shear_force_modes")) {
+    const Value k = v.get("shear_force_modes");
+    o.shear_force_modes = k.integer("an integer >= 0 (0: all the bending modes)");
+    if (o.shear_force_modes < 0)
+      k.fail(fmt::format("{} is negative", o.shear_force_modes), "an integer >= 0 (0: all the bending modes)");
+  }
   if (v.has("coupling_passes")) {
     const Value passes = v.get("coupling_passes");
     o.coupling_passes = passes.integer("an integer in 1..20");

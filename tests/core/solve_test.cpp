@@ -11,6 +11,7 @@
 
 #include "alloc_counter.hpp"
 #include "modal_field.hpp"
+#include "beamsense/core/error.hpp"
 #include "beamsense/core/modes.hpp"
 #include "beamsense/core/model.hpp"
 #include "beamsense/core/solve.hpp"
@@ -75,6 +76,7 @@ TEST(Solve, TransverseShearForwardInverseAgree) {
       opt.output_points = {L};
       opt.shear_model = shear;
       opt.coupling_passes = passes;
+      opt.shear_force_modes = 0;  // the field has every mode: V from the whole bending fit
       const Model model = build_model(f.beam, layout, f.modes, opt);
       EXPECT_EQ(model.shear_coupled, shear == ShearModel::transverse_shear);
       Eigen::VectorXd ch(model.n_channels);
@@ -105,6 +107,43 @@ TEST(Solve, TransverseShearForwardInverseAgree) {
     EXPECT_GT(sum_two.coupling_change, sum_ten.coupling_change);
     EXPECT_LT(sum_ten.torsion_residual, 1e-12);
   }
+}
+
+// shear_force_modes = k: the shear force comes from a k-mode fit of the station curvatures. A field
+// in the span of the lowest k bending modes is still inverted exactly (that fit reproduces its
+// curvature); one with higher modes is not, and k = all is the default's answer.
+TEST(Solve, ShearForceFromFewerModesIsExactOnTheirSpan) {
+  const double L = 0.91;
+  ModalField f = random_field(L, 5, 5, 3, 7, 0.02);
+  SensorLayout layout = irregular_layout(L);
+  add_transverse_shear(layout, f.beam);
+  const auto twist_error = [&](const ModalField& field, int k) {
+    ModelOptions opt;
+    opt.kinematics = Kinematics::small_slope;
+    opt.coupling_passes = 10;
+    opt.shear_force_modes = k;
+    const Model model = build_model(field.beam, layout, field.modes, opt);
+    Eigen::VectorXd ch(model.n_channels);
+    layout_strains(model.layout, [&](double x) { return field.state(x); }, ch);
+    Workspace ws(model);
+    EXPECT_TRUE(solve(model, ws, ch).ok());
+    double e = 0, pmax = 0;
+    for (int p = 0; p < model.n_points(); ++p) {
+      e = std::max(e, std::abs(ws.shape.phi[p] - field.phi(model.points[p])));
+      pmax = std::max(pmax, std::abs(field.phi(model.points[p])));
+    }
+    return e / pmax;
+  };
+  ModalField low = f;  // only the 2 lowest modes of each bending direction
+  low.rv.tail(3).setZero();
+  low.rw.tail(3).setZero();
+  EXPECT_LT(twist_error(low, 2), 1e-9);
+  EXPECT_LT(twist_error(f, 0), 1e-9);
+  EXPECT_LT(twist_error(f, 5), 1e-9);     // k = all the modes: the same as 0
+  EXPECT_GT(twist_error(f, 2), 1e-4);     // the higher modes' shear force is missed
+  ModelOptions bad;
+  bad.shear_force_modes = -1;
+  EXPECT_THROW(build_model(f.beam, layout, f.modes, bad), InputError);
 }
 
 TEST(Solve, StaticLoadShapesReconstructTipLoadsThatVibrationModesCannot) {

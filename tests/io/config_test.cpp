@@ -714,6 +714,9 @@ TEST(Config, TransverseShearDataOfTheCircle) {
       "test.yaml");
   EXPECT_EQ(only.options.shear_model, ShearModel::torsion_only);
   EXPECT_EQ(only.options.coupling_passes, 5);
+  EXPECT_EQ(parse_config(with("options: {output_points: [0.91]}", "options: {shear_force_modes: 3}"), "test.yaml")
+                .options.shear_force_modes,
+            3);
   EXPECT_FALSE(build_model(only).shear_coupled);
 }
 
@@ -723,6 +726,9 @@ TEST(ConfigErrors, TransverseShearKeys) {
             "newton of shear force)");
   EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {coupling_passes: 0}")),
             "test.yaml:17: options.coupling_passes: 0 is outside 1..20; expected an integer in 1..20");
+  EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {shear_force_modes: -2}")),
+            "test.yaml:17: options.shear_force_modes: -2 is negative; expected an integer >= 0 (0: all the bending "
+            "modes)");
   EXPECT_EQ(error_of(with("options: {output_points: [0.91]}", "options: {shear_model: shear}")),
             "test.yaml:17: options.shear_model: unknown shear model 'shear'; expected torsion-only or "
             "transverse-shear");

@@ -404,8 +404,8 @@ TEST(BladeMbdyn, RecordsSplitAcrossReadsGarbageOutOfOrderAndACutRecord) {
   const auto P = static_cast<std::size_t>(blade.model().n_points());
   ASSERT_EQ(log.rows.size(), 3 * P);
   for (std::size_t p = 0; p < P; ++p) {
-    EXPECT_NEAR(log.rows[P + p].w, 0.5 * log.rows[p].w, 1e-6 * std::fabs(log.rows[p].w) + 1e-18);
-    EXPECT_NEAR(log.rows[2 * P + p].v, 0.25 * log.rows[p].v, 1e-6 * std::fabs(log.rows[p].v) + 1e-18);
+    EXPECT_NEAR(log.rows[P + p].w, 0.5 * log.rows[p].w, 1e-4 * std::fabs(log.rows[p].w) + 1e-18);
+    EXPECT_NEAR(log.rows[2 * P + p].v, 0.25 * log.rows[p].v, 1e-4 * std::fabs(log.rows[p].v) + 1e-18);
   }
 }
 

@@ -72,6 +72,11 @@ struct ModelOptions {
   /// Fixed-point passes after the uncoupled solve (transverse_shear only), >= 1: each removes
   /// h . V of the previous bending fit from the shear readings and solves torsion and bending again.
   int coupling_passes = 1;
+  /// Bending modes (the lowest, per direction) whose least-squares fit of the station curvatures
+  /// gives the shear force's curvature slope; 0: all the model's (the bending fit itself). Fewer
+  /// modes smooth the slope, which differentiates the measured curvatures and so amplifies
+  /// their noise; 3 reconstructed the shipped FE cases best (docs/method.md "Transverse shear").
+  int shear_force_modes = 3;
 };
 
 /// Condition numbers kept from the pseudo-inverses (largest / smallest kept singular value).
@@ -100,6 +105,7 @@ struct ExclusionPlan {
   /// rows for solved stations, linear interpolation for the others); empty if all are solved.
   Eigen::MatrixXd common_interpolation;
   Eigen::MatrixXd Nv_pinv, Nw_pinv;          ///< (modes x stations), zero columns for left-out stations
+  Eigen::MatrixXd Qv, Qw;                    ///< Model::Qv, Qw over the stations kept (transverse shear only)
   int torsion_modes = 0, chordwise_modes = 0, flapwise_modes = 0;  ///< modes kept (the lowest)
   std::string note;                          ///< what was left out and what was dropped
   int dropped_modes(int n_torsion, int n_chordwise, int n_flapwise) const {
@@ -148,6 +154,10 @@ struct Model {
   bool shear_coupled = false;
   /// (stations x modes): n''' at the stations, for the slope of the fitted curvature.
   Eigen::MatrixXd Nv3, Nw3;
+  /// (stations x stations): kappa' at the stations from the station curvatures,
+  /// Q = N3_k (N_k)^+ with the lowest k = ModelOptions::shear_force_modes modes (all: N3 N^+).
+  /// A frame with an ExclusionPlan uses the plan's (the same fit over the stations it keeps).
+  Eigen::MatrixXd Qv, Qw;
   std::vector<int> shear_row_station;  ///< station of each row of A_t
   /// (shear rows x 2): gamma_V = p . R_b^T kappa' + omega q . R_b^T kappa, with p = -EI h and
   /// q = -K h (strain_model.hpp's transverse_shear_force), h = (h_eta, h_zeta) of the row's sensor.
