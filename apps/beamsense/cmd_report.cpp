@@ -76,8 +76,9 @@ std::string html_table(const std::vector<ThesisRow>& rows) {
 int run(const ReportOptions& o) {
   const std::string three_path = o.three.empty() ? example("circular-beam.yaml") : o.three;
   const std::string five_path = o.five.empty() ? example("circular-beam-5-sensors.yaml") : o.five;
-  const Config three = load_config(three_path);
-  const Config five = load_config(five_path);
+  // Chapter 5 as the thesis computed it: its strains and its solve have no transverse shear.
+  const Config three = with_thesis_shear_model(load_config(three_path));
+  const Config five = with_thesis_shear_model(load_config(five_path));
   ValidationOptions vo;
   vo.seeds = o.seeds;
   vo.noise_seeds = o.noise_seeds;

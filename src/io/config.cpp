@@ -349,19 +349,20 @@ ModelOptions parse_options(const Value& v, double length) {
                                               "integration_order",     "max_strain",        "shear_model",
                                               "coupling_passes", "shear_force_modes"};
   v.check_keys(keys, "a map of model options (docs/config.md)");
+  // An integer option with its range: the value, or a failure naming it and the range.
+  const auto integer_option = [&](const char* key, int& out, auto in_range, auto why, std::string_view form) {
+    if (!v.has(key)) return;
+    const Value x = v.get(key);
+    out = x.integer(form);
+    if (!in_range(out)) x.fail(why(out), form);
+  };
   if (v.has("shear_model")) o.shear_model = v.get("shear_model").choice(kShearModelNames, "shear model");
-  if (v.has("shear_force_modes")) {
-    const Value k = v.get("shear_force_modes");
-    o.shear_force_modes = k.integer("an integer >= 0 (0: all the bending modes)");
-    if (o.shear_force_modes < 0)
-      k.fail(fmt::format("{} is negative", o.shear_force_modes), "an integer >= 0 (0: all the bending modes)");
-  }
-  if (v.has("coupling_passes")) {
-    const Value passes = v.get("coupling_passes");
-    o.coupling_passes = passes.integer("an integer in 1..20");
-    if (o.coupling_passes < 1 || o.coupling_passes > 20)
-      passes.fail(fmt::format("{} is outside 1..20", o.coupling_passes), "an integer in 1..20");
-  }
+  integer_option(
+      "shear_force_modes", o.shear_force_modes, [](int k) { return k >= 0; },
+      [](int k) { return fmt::format("{} is negative", k); }, "an integer >= 0 (0: all the bending modes)");
+  integer_option(
+      "coupling_passes", o.coupling_passes, [](int n) { return n >= 1 && n <= 20; },
+      [](int n) { return fmt::format("{} is outside 1..20", n); }, "an integer in 1..20");
   if (v.has("allow_underdetermined"))
     o.allow_underdetermined = v.get("allow_underdetermined").boolean("true or false");
   if (v.has("kinematics")) o.kinematics = v.get("kinematics").choice(kKinematicsNames, "kinematics");
@@ -374,18 +375,12 @@ ModelOptions parse_options(const Value& v, double length) {
       if (o.output_points[i] < 0.0 || o.output_points[i] > length)
         points.at(i).fail(fmt::format("{} m is outside the beam", o.output_points[i]), form);
   }
-  if (v.has("integration_steps")) {
-    const Value steps = v.get("integration_steps");
-    o.integration_steps = steps.integer("an integer >= 1");
-    if (o.integration_steps < 1)
-      steps.fail(fmt::format("{} is less than 1", o.integration_steps), "an integer >= 1");
-  }
-  if (v.has("integration_order")) {
-    const Value order = v.get("integration_order");
-    o.integration_order = order.integer("2 or 4");
-    if (o.integration_order != 2 && o.integration_order != 4)
-      order.fail(fmt::format("{} is neither 2 nor 4", o.integration_order), "2 or 4");
-  }
+  integer_option(
+      "integration_steps", o.integration_steps, [](int n) { return n >= 1; },
+      [](int n) { return fmt::format("{} is less than 1", n); }, "an integer >= 1");
+  integer_option(
+      "integration_order", o.integration_order, [](int n) { return n == 2 || n == 4; },
+      [](int n) { return fmt::format("{} is neither 2 nor 4", n); }, "2 or 4");
   if (v.has("max_strain")) {
     const Value limit = v.get("max_strain");
     constexpr std::string_view form =
@@ -553,6 +548,13 @@ Config load_config(const std::filesystem::path& path) {
 }
 
 Config parse_config(const std::string& yaml, const std::string& source) { return parse(yaml, source, {}); }
+
+Config with_thesis_shear_model(Config config) {
+  for (Station& station : config.layout.stations)
+    for (Sensor& sensor : station.sensors) sensor.point.h_eta = sensor.point.h_zeta = 0.0;
+  config.options.shear_model = ShearModel::torsion_only;
+  return config;
+}
 
 ModeSets make_modes(const Config& config) {
   const double length = config.beam.length;

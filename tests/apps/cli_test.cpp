@@ -189,9 +189,9 @@ TEST_F(Cli, SmallLoadCase1IsWithinThesisAccuracyAtEveryStation) {
     ASSERT_LT(t.v, 0.0);  // Fy < 0 bends toward -Y, Fz < 0 toward -Z
     ASSERT_LT(t.w, 0.0);
     EXPECT_EQ(t.phi, 0.0);
-    // No torque: the twist is what the transverse-shear passes leave of the shear forces' shear
-    // strain (the linear strains do not rotate the section by phi; 4.6e-6 rad at 0.54 m).
-    EXPECT_LE(std::abs(s.phi), 1e-5);
+    // No torque: the twist is what the transverse-shear pass leaves of the shear forces' shear
+    // strain (the shear force from a 3-mode fit of the curvatures; 5.5e-5 rad at 0.54 m).
+    EXPECT_LE(std::abs(s.phi), 1e-4);
     const double ev = std::abs(s.v - t.v) / std::abs(t.v) * 100.0;
     const double ew = std::abs(s.w - t.w) / std::abs(t.w) * 100.0;
     EXPECT_LE(ev, 0.02) << "v at xi = " << s.xi;

@@ -22,8 +22,14 @@ double ours(const CsvTable& t, const std::string& figure, const std::string& wha
   return std::nan("");
 }
 
+// The report reproduces chapter 5 with the thesis's shear-gauge model (with_thesis_shear_model).
+CoreRun thesis_run(const SensorLayout& layout, int modes, TipLoad load, bool allow = false,
+                   BeamTheory theory = BeamTheory::euler_bernoulli) {
+  return core_run(without_transverse_shear(layout), modes, load, allow, theory, {kL}, ShearModel::torsion_only);
+}
+
 double pooled_rms_w(const SensorLayout& layout, int seeds) {
-  const CoreRun clean = core_run(layout, 5, kLarge2);
+  const CoreRun clean = thesis_run(layout, 5, kLarge2);
   const AnalyticalCantilever truth(Beam{kL, {}}, example_circle(), kAl7075, kLarge2);
   Eigen::VectorXd c0(clean.model.n_channels), ch(clean.model.n_channels);
   truth.strains(clean.model.layout, StrainModel::linear, c0);
@@ -51,21 +57,21 @@ TEST(Report, TableMatchesTheCoreOnTheShippedExamples) {
   for (std::size_t i = 0; i < t.rows.size(); ++i) EXPECT_FALSE(t.text(i, "thesis").empty()) << i;
 
   auto near = [](double a, double b) { EXPECT_NEAR(a, b, 1e-9 * std::abs(b) + 1e-12); };
-  const CoreRun s1 = core_run(three_sensors(), 5, kSmall1);
+  const CoreRun s1 = thesis_run(three_sensors(), 5, kSmall1);
   near(ours(t, "5.5"), 100 * s1.max_err(0));
   near(ours(t, "5.6"), 100 * s1.max_err(1));
   EXPECT_NEAR(ours(t, "5.5"), 0.0173, 0.0005);  // thesis: 0.017-0.018 %
-  const CoreRun tim = core_run(three_sensors(), 5, kSmall1, false, BeamTheory::timoshenko);
+  const CoreRun tim = thesis_run(three_sensors(), 5, kSmall1, false, BeamTheory::timoshenko);
   near(ours(t, "5.13a"), 100 * tim.err(0, 0));
   EXPECT_GT(ours(t, "5.13a"), 2.0);  // thesis: exceeds 2 %
-  const CoreRun l2 = core_run(three_sensors(), 5, kLarge2);
+  const CoreRun l2 = thesis_run(three_sensors(), 5, kLarge2);
   near(ours(t, "5.23a"), 100 * l2.max_err(0));
   near(ours(t, "5.24a"), 100 * l2.max_err(1));
   EXPECT_LE(ours(t, "5.24a"), 2.5);  // thesis: not exceeding 2.5 %
-  const CoreRun one = core_run(three_sensors(), 1, kSmall2);
+  const CoreRun one = thesis_run(three_sensors(), 1, kSmall2);
   near(ours(t, "5.37", "flapwise"), 100 * one.max_err(1));
   near(ours(t, "5.37", "twist"), 100 * one.max_err(2));
-  const CoreRun six = core_run(three_sensors(), 6, kSmall2, /*allow=*/true);
+  const CoreRun six = thesis_run(three_sensors(), 6, kSmall2, /*allow=*/true);
   near(ours(t, "5.42", "flapwise"), 100 * six.max_err(1));
   near(ours(t, "5.42", "twist"), 100 * six.max_err(2));
   // Four stations (station 3 removed): the best number of modes, from the core.
@@ -73,7 +79,7 @@ TEST(Report, TableMatchesTheCoreOnTheShippedExamples) {
   int best = 1;
   double best_err = 1e300;
   for (int n = 1; n <= 5; ++n) {
-    const double e = core_run(three_sensors(four), n, kSmall2, true).max_err(1);
+    const double e = thesis_run(three_sensors(four), n, kSmall2, true).max_err(1);
     if (e < best_err) best_err = e, best = n;
   }
   EXPECT_EQ(ours(t, "5.46"), best);

@@ -95,6 +95,11 @@ Config load_config(const std::filesystem::path& path);
 /// @throws ConfigError
 Config parse_config(const std::string& yaml, const std::string& source = "<string>");
 
+/// The config with the thesis's model of the shear gauges, gamma = g phi': every sensor's h set
+/// to zero and options.shear_model torsion-only (`report` reproduces chapter 5 with it; the
+/// thesis's strains had no transverse-shear part).
+Config with_thesis_shear_model(Config config);
+
 /// Makes the three mode sets of a config (analytic cantilever modes, or tabulated modes
 /// loaded from a modes file).
 /// @throws InputError / ConfigError for a missing or malformed modes file
