@@ -9,6 +9,7 @@
 
 #include "beamsense/core/error.hpp"
 #include "beamsense/core/exclusion.hpp"
+#include "beamsense/core/strain_model.hpp"
 #include "pinv.hpp"
 
 namespace beamsense {
@@ -206,12 +207,16 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
       if (!(std::isfinite(pt.h_eta) && std::isfinite(pt.h_zeta)))
         throw InputError(fmt::format("sensor {}: h = ({}, {}) 1/N: expected finite values", ch.name, pt.h_eta, pt.h_zeta));
       any_h = any_h || pt.h_eta != 0.0 || pt.h_zeta != 0.0;
-      // p = -EI h, q = -K h (both symmetric).
-      const double diff = EI.eta - EI.zeta;
-      m.shear_p(i, 0) = -(EI.eta * pt.h_eta + EI.product * pt.h_zeta);
-      m.shear_p(i, 1) = -(EI.product * pt.h_eta + EI.zeta * pt.h_zeta);
-      m.shear_q(i, 0) = -(-2.0 * EI.product * pt.h_eta + diff * pt.h_zeta);
-      m.shear_q(i, 1) = -(diff * pt.h_eta + 2.0 * EI.product * pt.h_zeta);
+      // p_j = h . V(kappa' = e_j), q_j = h . V(omega = 1, kappa = e_j) at b = 0: the forward model's
+      // own shear force (strain_model.hpp), so that the two cannot differ; p = -EI h, q = -K h.
+      for (int j = 0; j < 2; ++j) {
+        const double ej[2] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0};
+        double Ve = 0.0, Vz = 0.0;
+        transverse_shear_force(EI, 0.0, 0.0, 0.0, 0.0, ej[0], ej[1], Ve, Vz);
+        m.shear_p(i, j) = pt.h_eta * Ve + pt.h_zeta * Vz;
+        transverse_shear_force(EI, 0.0, 1.0, ej[0], ej[1], 0.0, 0.0, Ve, Vz);
+        m.shear_q(i, j) = pt.h_eta * Ve + pt.h_zeta * Vz;
+      }
     }
     if (!(std::isfinite(EI.eta) && std::isfinite(EI.zeta) && std::isfinite(EI.product)))
       throw InputError(fmt::format("bending stiffness ({}, {}, {}) N m^2: expected finite values", EI.eta, EI.zeta,
