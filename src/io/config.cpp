@@ -247,7 +247,7 @@ Sensor parse_sensor(const Value& v, const Section& section, const SectionType& o
   if (v.has("h")) {
     constexpr std::string_view h_form = "[h_eta, h_zeta] in 1/N (shear strain per newton of shear force)";
     const Value h = v.get("h");
-    const std::vector<double> c = h.numbers(h_form, 2);
+    const std::vector<double> c = h.numbers(h_form, 2);  // fails for fewer than 2
     if (c.size() != 2) h.fail("not a 2-vector", h_form);
     p.h_eta = c[0];
     p.h_zeta = c[1];

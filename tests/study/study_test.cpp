@@ -48,10 +48,7 @@ TEST(StudyModes, EveryRowEqualsTheCoreAndSixModesAreFlagged) {
   }
   // The thesis's figures (sec. 5.5.1), on the thesis's model (gamma = g phi' in the strains and
   // the solve): 1 mode about 7 % bending and 9 % twist; 6 modes about 21 %.
-  Config thesis = config;
-  thesis.options.shear_model = ShearModel::torsion_only;
-  for (Station& st : thesis.layout.stations)
-    for (Sensor& s : st.sensors) s.point.h_eta = s.point.h_zeta = 0.0;
+  const Config thesis = with_thesis_shear_model(config);
   const ModesStudy as_thesis = study_modes(thesis, StudyCase{kSmall2});
   EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_w(), 0.07, 0.015);
   EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_phi(), 0.09, 0.015);
