@@ -217,7 +217,11 @@ void init_model(py::module_& m) {
       .def_readonly("flapwise", &Conditioning::flapwise, "of N_w")
       .def_readonly("torsion_rank", &Conditioning::torsion_rank)
       .def_readonly("chordwise_rank", &Conditioning::chordwise_rank)
-      .def_readonly("flapwise_rank", &Conditioning::flapwise_rank);
+      .def_readonly("flapwise_rank", &Conditioning::flapwise_rank)
+      .def_readonly("tip_growth_v", &Conditioning::tip_growth_v,
+                    "how much more a reading error moves v at the tip than at the last station")
+      .def_readonly("tip_growth_w", &Conditioning::tip_growth_w, "the same for w")
+      .def_readonly("tip_growth_phi", &Conditioning::tip_growth_phi, "the same for phi");
 
   constexpr auto ref = py::return_value_policy::reference_internal;
   py::class_<PyModel, std::shared_ptr<PyModel>> model(

@@ -9,6 +9,7 @@
 
 #include "beamsense/core/error.hpp"
 #include "beamsense/core/exclusion.hpp"
+#include "beamsense/core/solve.hpp"
 #include "beamsense/core/strain_model.hpp"
 #include "pinv.hpp"
 
@@ -24,6 +25,64 @@ int mode_count(const std::shared_ptr<const ModeSet>& m) { return m ? m->count() 
 Eigen::MatrixXd eval(const std::shared_ptr<const ModeSet>& m, const std::vector<double>& xi, int d) {
   if (!m || m->count() == 0) return Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(xi.size()), 0);
   return m->matrix(xi, d);
+}
+
+// A tip growth above this is reported in Model::notes: a linear twist grows by L / x_S (1.7 on the
+// examples), the thesis's 5 cantilever modes by 9 in torsion; 4 modes + 1 static shape, which
+// sent the FE case's tip twist to 60 times its value, by 80 (docs/config.md).
+constexpr double kTipGrowthNote = 10.0;
+
+// Conditioning::tip_growth_*: central differences of solve() at zero strain, where the solve
+// is linear to first order for every kinematics and shear model, so one code path serves all.
+void measure_tip_growth(Model& m) {
+  if (m.n_stations == 0 || m.n_channels == 0) return;
+  const double L = m.beam.length, x_last = m.layout.stations.back().xi;
+  const std::vector<double> ends{x_last, L};
+  const Eigen::MatrixXd nv = eval(m.modes.chordwise, ends, 0), nw = eval(m.modes.flapwise, ends, 0),
+                        nt = eval(m.modes.torsion, ends, 0);
+  Workspace ws(m);
+  Eigen::VectorXd channels = Eigen::VectorXd::Zero(m.n_channels);
+  Eigen::MatrixXd gv(2, m.n_channels), gw(2, m.n_channels), gt(2, m.n_channels);
+  constexpr double step = 1e-7;  // strain; small against any reading, far above round-off
+  for (int k = 0; k < m.n_channels; ++k) {
+    Eigen::Vector2d sv, sw, st;
+    for (int side : {1, -1}) {
+      channels[k] = side * step;
+      solve(m, ws, channels);
+      sv.noalias() = nv * ws.r_v;  // empty directions give zero columns
+      sw.noalias() = nw * ws.r_w;
+      st.noalias() = nt * ws.q;
+      const double f = side / (2.0 * step);
+      if (side == 1) {
+        gv.col(k) = f * sv;
+        gw.col(k) = f * sw;
+        gt.col(k) = f * st;
+      } else {
+        gv.col(k) += f * sv;
+        gw.col(k) += f * sw;
+        gt.col(k) += f * st;
+      }
+    }
+    channels[k] = 0.0;
+  }
+  const auto growth = [&](const Eigen::MatrixXd& g, int modes) {
+    if (modes == 0) return 0.0;
+    if (L - x_last <= 1e-12 * L) return 1.0;
+    return g.row(1).norm() / g.row(0).norm();  // inf when the last station does not respond
+  };
+  m.conditioning.tip_growth_v = growth(gv, m.n_chordwise);
+  m.conditioning.tip_growth_w = growth(gw, m.n_flapwise);
+  m.conditioning.tip_growth_phi = growth(gt, m.n_torsion);
+  const std::pair<const char*, double> directions[] = {{"chordwise: v", m.conditioning.tip_growth_v},
+                                                       {"flapwise: w", m.conditioning.tip_growth_w},
+                                                       {"torsion: phi", m.conditioning.tip_growth_phi}};
+  for (const auto& [what, growth_factor] : directions)
+    if (growth_factor > kTipGrowthNote)
+      m.notes.push_back(fmt::format(
+          "{} at the tip (xi = {} m) moves {:.3g} times as much as at the last station (xi = {} m) for the same "
+          "error in the readings: the shape functions extrapolate; fewer modes or a static load shape keep "
+          "the tip in hand (docs/config.md \"Choosing the shape functions\")",
+          what, L, growth_factor, x_last));
 }
 
 const char* kUnderdeterminedHint =
@@ -331,6 +390,7 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
   m.curvature_offset = offset;
   m.n_residuals = offset + 2 * S;
   m.exclusion_plans = standard_exclusion_plans(m);
+  measure_tip_growth(m);
 
   // Always-on invariants (bugs, not input): every matrix matches its counts.
   if (m.At_pinv.rows() != m.n_torsion || m.Nv_pinv.rows() != m.n_chordwise || m.Nw_pinv.rows() != m.n_flapwise ||

@@ -130,3 +130,50 @@ TEST(Model, ExactKinematicsGridContainsEveryPoint) {
   EXPECT_NEAR(m.grid.back(), 0.91, 1e-12);
   EXPECT_EQ(m.grid.front(), 0.0);
 }
+
+// Conditioning::tip_growth_*: with one shape per direction the solve's response at a point is
+// that shape's value times one coefficient, so the growth is the shape's ratio n(L) / n(x_S),
+// whatever the readings: L / x_S for the tip-torque shape (linear twist) and s^2 (3 - s) for
+// the tip-force shape.
+TEST(Model, TipGrowthOfOneShapeIsItsTipOverLastStationValue) {
+  const double L = 0.91, xs = 0.54;
+  const auto one_static = [&](CantileverStaticShapes::Kind kind) {
+    return std::make_shared<CantileverStaticShapes>(L, 1, kind);
+  };
+  const ModeSets shapes{one_static(CantileverStaticShapes::Kind::bending),
+                        one_static(CantileverStaticShapes::Kind::bending),
+                        one_static(CantileverStaticShapes::Kind::torsion)};
+  const Model m = build_model(Beam{L, {}}, thesis_layout(), shapes);
+  const auto tip_force = [&](double x) { return x * x * (3 * L - x); };
+  EXPECT_NEAR(m.conditioning.tip_growth_phi, L / xs, 1e-6);
+  EXPECT_NEAR(m.conditioning.tip_growth_w, tip_force(L) / tip_force(xs), 1e-6);
+  EXPECT_NEAR(m.conditioning.tip_growth_v, tip_force(L) / tip_force(xs), 1e-6);
+  for (const std::string& note : m.notes) EXPECT_EQ(note.find("extrapolate"), std::string::npos) << note;
+
+  // A last station at the tip: nothing to extrapolate.
+  const Model at_tip = build_model(Beam{L, {}}, thesis_layout({0.045, 0.09, 0.135, 0.27, L}), shapes);
+  EXPECT_EQ(at_tip.conditioning.tip_growth_phi, 1.0);
+}
+
+// Four torsion modes and a static shape fitted to five stations swing beyond the last one
+// (the FE case's tip twist went to 60 times its value, docs/fe-truth.md): build_model says so.
+TEST(Model, ShapesThatExtrapolateWildlyAreReportedInTheNotes) {
+  const double L = 0.91;
+  const auto torsion = std::make_shared<ConcatenatedModes>(std::vector<std::shared_ptr<const ModeSet>>{
+      std::make_shared<CantileverStaticShapes>(L, 1, CantileverStaticShapes::Kind::torsion),
+      std::make_shared<CantileverTorsionModes>(L, 4)});
+  const ModeSets shapes{std::make_shared<CantileverBendingModes>(L, 3), std::make_shared<CantileverBendingModes>(L, 3),
+                        torsion};
+  const Model m = build_model(Beam{L, {}}, thesis_layout(), shapes);
+  EXPECT_GT(m.conditioning.tip_growth_phi, 40.0);
+  EXPECT_LT(m.conditioning.tip_growth_w, 10.0);
+  int torsion_notes = 0;
+  for (const std::string& note : m.notes)
+    torsion_notes += note.find("torsion: phi at the tip") != std::string::npos &&
+                     note.find("Choosing the shape functions") != std::string::npos;
+  EXPECT_EQ(torsion_notes, 1);
+  // The thesis's 5 torsion modes grow by about 9: below the note's threshold of 10.
+  const Model thesis = build_model(Beam{L, {}}, thesis_layout(), analytic(L, 3, 3, 5));
+  EXPECT_GT(thesis.conditioning.tip_growth_phi, 5.0);
+  EXPECT_LT(thesis.conditioning.tip_growth_phi, 10.0);
+}

@@ -86,6 +86,14 @@ struct Conditioning {
   double chordwise = 0.0;              ///< of N_v (stations x chordwise modes)
   double flapwise = 0.0;               ///< of N_w
   int torsion_rank = 0, chordwise_rank = 0, flapwise_rank = 0;
+  /// Tip error growth of each direction (docs/config.md "Choosing the shape functions"):
+  /// ||d q(L) / d channels|| / ||d q(x_S) / d channels|| for q = v, w, phi, the first-order
+  /// response at zero strain of the solve (coupling included) of the tip x = L against that
+  /// of the last station x_S, with every channel weighted equally. It is how much more an
+  /// error in the readings moves the tip than the last station: a smooth load shape gives a
+  /// few (about L / x_S for a linear twist), shape functions that extrapolate wildly give tens.
+  /// 1 when the last station is the tip; 0 for a direction without modes.
+  double tip_growth_v = 0.0, tip_growth_w = 0.0, tip_growth_phi = 0.0;
 };
 
 /// The three problems' pseudo-inverses with some channels left out (issue 10; docs/faults.md).
