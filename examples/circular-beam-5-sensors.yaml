@@ -29,7 +29,7 @@ sensors:
 modes:
   chordwise: {source: analytic, count: 5}
   flapwise: {source: analytic, count: 5}
-  torsion: {source: analytic, count: 5}
+  torsion: {source: analytic, count: 2, static: 1}  # tip-torque shape + 2 modes (docs/config.md)
 
 options:
   # The thesis's kinematics, consistent with the linear beam theory of chapter 5's analytical

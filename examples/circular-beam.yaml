@@ -1,6 +1,6 @@
 # Circular aluminium beam of the thesis, chapter 5 (Figure 5.1): d = 72.5 mm, L = 0.91 m,
 # aluminium 7075, five measuring stations with two strain-gauge rosettes and one
-# fibre Bragg grating each, 5 + 5 + 5 analytical cantilever modes.
+# fibre Bragg grating each; 5 + 5 bending modes, a static twist shape + 2 torsion modes.
 # Every key is described in docs/config.md.
 beam:
   length: 0.91          # m
@@ -24,7 +24,7 @@ sensors:                # the same three sensors at every station
 modes:
   chordwise: {source: analytic, count: 5}
   flapwise: {source: analytic, count: 5}
-  torsion: {source: analytic, count: 5}
+  torsion: {source: analytic, count: 2, static: 1}  # tip-torque shape + 2 modes (docs/config.md)
 
 options:
   # The thesis's kinematics, consistent with the linear beam theory of chapter 5's analytical

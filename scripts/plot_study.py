@@ -104,8 +104,40 @@ def plot_errors_by(rows, key, label, out_dir, stem, title):
 
 
 def plot_modes(rows, out_dir, stem):
-    plot_errors_by(rows, "modes", lambda m: f"{int(float(m))} mode{'' if float(m) == 1 else 's'}", out_dir, stem,
+    # `study modes` writes the config's torsion set first (column torsion_static), then the other
+    # choice of the static torsion shape; the thesis's figure is of the first.
+    families = groups(rows, "torsion_static") if rows and "torsion_static" in rows[0] else {"0": rows}
+    first = next(iter(families.values()), [])
+    plot_errors_by(first, "modes", lambda m: f"{int(float(m))} mode{'' if float(m) == 1 else 's'}", out_dir, stem,
                    "Reconstruction error at the stations vs number of modes (thesis figs. 5.37-5.47)")
+    if "tip_growth_phi" in (rows[0] if rows else {}):
+        plot_tip(families, out_dir, stem)
+
+
+def plot_tip(families, out_dir, stem):
+    """Error at the tip (the last point) and tip growth vs the number of modes, per torsion set."""
+    fig, axes = panels("At the tip vs number of modes: error (solid) and tip growth of a reading error (dashed)")
+    for ax, (q, name) in zip(axes, QUANTITIES):
+        twin = ax.twinx()
+        values, growths = [], []
+        for statics, grp in families.items():
+            tip = [r for r in grp if not r["point"].startswith("s")]
+            tip = [r for r in tip if abs(num(r["xi [m]"]) - max(num(t["xi [m]"]) for t in tip)) < 1e-12]
+            ok = [r for r in tip if r.get("status") == "ok"]
+            n = int(float(statics))
+            label = "vibration modes only" if n == 0 else f"{n} static shape{'s' if n > 1 else ''} + modes (torsion)"
+            line, = ax.plot(col(ok, "modes"), col(ok, f"err_{q} [%]"), "-", marker="o", ms=4, label=label)
+            twin.plot(col(ok, "modes"), col(ok, f"tip_growth_{q}"), "--", marker="s", ms=3, color=line.get_color())
+            values += list(col(ok, f"err_{q} [%]"))
+            growths += list(col(ok, f"tip_growth_{q}"))
+        log_if_positive(ax, values)
+        log_if_positive(twin, growths)
+        twin.set_ylabel("tip growth (dashed)")
+        twin.grid(False)
+        labels(ax, "number of modes (underdetermined rows left out)", f"error of {q} at the tip [%]", name)
+        ax.xaxis.get_major_locator().set_params(integer=True)
+    axes[0].legend(loc="best")
+    save(fig, out_dir, stem, "tip")
 
 
 def plot_stations(rows, out_dir, stem):

@@ -81,9 +81,14 @@ inline SensorLayout five_sensors() {
   return circle_layout({{90, true}, {210, true}, {330, false}, {270, true}, {150, false}});
 }
 
-inline ModeSets analytic_modes(int n) {
-  return {std::make_shared<CantileverBendingModes>(kL, n), std::make_shared<CantileverBendingModes>(kL, n),
-          std::make_shared<CantileverTorsionModes>(kL, n)};
+/// n cantilever modes in every direction; in torsion after `torsion_static` static tip-torque
+/// shapes (the examples' torsion set is torsion_static = 1 before 2 modes).
+inline ModeSets analytic_modes(int n, int torsion_static = 0) {
+  std::shared_ptr<const ModeSet> torsion = std::make_shared<CantileverTorsionModes>(kL, n);
+  if (torsion_static > 0)
+    torsion = std::make_shared<ConcatenatedModes>(std::vector<std::shared_ptr<const ModeSet>>{
+        std::make_shared<CantileverStaticShapes>(kL, torsion_static, CantileverStaticShapes::Kind::torsion), torsion});
+  return {std::make_shared<CantileverBendingModes>(kL, n), std::make_shared<CantileverBendingModes>(kL, n), torsion};
 }
 
 /// The core's answer: model points, reconstructed and reference shape.
@@ -106,7 +111,7 @@ struct CoreRun {
 
 inline CoreRun core_run(const SensorLayout& layout, int modes, TipLoad load, bool allow = false,
                         BeamTheory theory = BeamTheory::euler_bernoulli, std::vector<double> points = {kL},
-                        ShearModel shear = ShearModel::transverse_shear) {
+                        ShearModel shear = ShearModel::transverse_shear, int torsion_static = 0) {
   const Beam beam{kL, {}, example_bending_stiffness()};
   const AnalyticalCantilever truth(beam, example_circle(), kAl7075, load, theory);
   ModelOptions opt;
@@ -114,7 +119,7 @@ inline CoreRun core_run(const SensorLayout& layout, int modes, TipLoad load, boo
   opt.allow_underdetermined = allow;
   opt.output_points = points;
   opt.shear_model = shear;
-  CoreRun r{build_model(beam, layout, analytic_modes(modes), opt), {}, {}, {}, {}};
+  CoreRun r{build_model(beam, layout, analytic_modes(modes, torsion_static), opt), {}, {}, {}, {}};
   Eigen::VectorXd ch(r.model.n_channels);
   truth.strains(r.model.layout, StrainModel::linear, ch);
   Workspace ws(r.model);
@@ -124,6 +129,15 @@ inline CoreRun core_run(const SensorLayout& layout, int modes, TipLoad load, boo
   r.phi = ws.shape.phi;
   for (double x : r.model.points) r.truth.push_back(truth.truth(x));
   return r;
+}
+
+/// A config with 5 analytic torsion modes and no static shape in place of the examples' torsion
+/// set: the studies' machinery is checked against core_run's n-modes-everywhere mirror with it.
+template <class ConfigT>
+ConfigT with_five_torsion_modes(ConfigT config) {
+  config.torsion.count = 5;
+  config.torsion.static_shapes = 0;
+  return config;
 }
 
 inline const TipLoad kSmall1{-10000, -15000, 0}, kSmall2{-10000, -10000, 1000}, kLarge2{150000, 150000, -10000};

@@ -77,8 +77,8 @@ int run(const ReportOptions& o) {
   const std::string three_path = o.three.empty() ? example("circular-beam.yaml") : o.three;
   const std::string five_path = o.five.empty() ? example("circular-beam-5-sensors.yaml") : o.five;
   // Chapter 5 as the thesis computed it: its strains and its solve have no transverse shear.
-  const Config three = with_thesis_shear_model(load_config(three_path));
-  const Config five = with_thesis_shear_model(load_config(five_path));
+  const Config three = with_thesis_model(load_config(three_path));
+  const Config five = with_thesis_model(load_config(five_path));
   ValidationOptions vo;
   vo.seeds = o.seeds;
   vo.noise_seeds = o.noise_seeds;

@@ -51,7 +51,9 @@ void init_config(py::module_& m) {
                              [](const ModeSource& s) {
                                return std::string(s.kind == ModeSource::Kind::analytic ? "analytic" : "file");
                              })
-      .def_readonly("count", &ModeSource::count)
+      .def_readonly("count", &ModeSource::count, "vibration modes")
+      .def_readonly("static_shapes", &ModeSource::static_shapes,
+                    "static load shapes placed before the modes (the config's `static`)")
       .def_readonly("path", &ModeSource::path, "modes YAML (kind 'file')");
 
   py::class_<Config, std::shared_ptr<Config>>(m, "Config",

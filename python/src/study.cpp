@@ -112,7 +112,8 @@ void init_study(py::module_& m) {
         py::list rows;
         for (const ModesRow& r : study.rows) {
           py::dict d = comparison_dict(r.result);
-          d["modes"] = r.modes, d["underdetermined"] = r.underdetermined, d["reason"] = r.reason;
+          d["modes"] = r.modes, d["torsion_static"] = r.torsion_static;
+          d["underdetermined"] = r.underdetermined, d["reason"] = r.reason;
           d["conditioning"] = r.conditioning;
           rows.append(d);
         }
@@ -120,8 +121,9 @@ void init_study(py::module_& m) {
       },
       py::arg("config"), py::arg("load"), py::arg("theory") = "euler-bernoulli", py::arg("strain_model") = "linear",
       py::arg("max_modes") = 0,
-      (std::string("Error at every point vs the number of modes 1 .. max_modes (0: stations + 1), sec. 5.5.1. "
-                   "Returns (table, rows). ") + kCaseDoc).c_str());
+      (std::string("Error at every point (the tip included) vs the number of modes 1 .. max_modes (0: stations "
+                   "+ 1), sec. 5.5.1, for the config's torsion static shapes and the other choice "
+                   "(torsion_static); conditioning has tip_growth_*. Returns (table, rows). ") + kCaseDoc).c_str());
   s.def(
       "stations",
       [](const py::object& config, const py::object& load, const std::string& theory,

@@ -41,7 +41,28 @@ def cli_error(result):
 
 
 @pytest.fixture(scope="session")
+def example_five_torsion_modes(tmp_path_factory):
+    """The example with 5 analytic torsion modes in place of its static shape + 2 modes: the
+    n-modes-everywhere model that the tests' numpy formulas of the cantilever modes describe."""
+    text = EXAMPLE.read_text()
+    shipped = "torsion: {source: analytic, count: 2, static: 1}"
+    assert shipped in text, "the example's torsion entry changed: update this fixture"
+    path = tmp_path_factory.mktemp("config") / "circular-beam-5-torsion-modes.yaml"
+    path.write_text(text.replace(shipped, "torsion: {source: analytic, count: 5}"))
+    return path
+
+
+@pytest.fixture(scope="session")
 def model():
+    """The shipped example's model as it is (its torsion: a static shape + 2 modes)."""
     import beamsense
 
     return beamsense.Model.from_config(EXAMPLE)
+
+
+@pytest.fixture(scope="session")
+def model5(example_five_torsion_modes):
+    """The example with 5 modes in every direction (fixture example_five_torsion_modes)."""
+    import beamsense
+
+    return beamsense.Model.from_config(example_five_torsion_modes)

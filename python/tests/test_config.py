@@ -15,7 +15,11 @@ EXAMPLE_DICT = {
         {"id": "sg2", "kind": "rosette", "angle_deg": 210},
         {"id": "fo1", "kind": "fbg", "angle_deg": 330},
     ],
-    "modes": {k: {"source": "analytic", "count": 5} for k in ("chordwise", "flapwise", "torsion")},
+    "modes": {
+        "chordwise": {"source": "analytic", "count": 5},
+        "flapwise": {"source": "analytic", "count": 5},
+        "torsion": {"source": "analytic", "count": 2, "static": 1},
+    },
     "options": {"kinematics": "small_slope", "output_points": [0.91]},
 }
 
@@ -28,7 +32,8 @@ def test_config_fields():
     assert c.section.type == "circle" and c.section.geometry.diameter == 0.0725
     assert isinstance(c.section, beamsense.AnalysedSection)
     assert c.material.E == 71.7e9 and c.material.poisson_ratio == pytest.approx(71.7 / (2 * 26.9) - 1)
-    assert c.chordwise.kind == "analytic" and c.torsion.count == 5
+    assert c.chordwise.kind == "analytic" and c.chordwise.count == 5 and c.chordwise.static_shapes == 0
+    assert c.torsion.count == 2 and c.torsion.static_shapes == 1
     assert c.options.output_points == [0.91]
     assert len(c.channel_names) == 25
     assert beamsense.load_config(EXAMPLE_5).layout.channel_count > 25

@@ -13,14 +13,15 @@ LOAD = dict(Fy=-1e4, Fz=-1e4, Mt=1e3)  # the thesis's small load case
 def test_points_and_counts(model):
     np.testing.assert_allclose(model.points, [0.045, 0.090, 0.135, 0.270, 0.540, 0.91])
     assert (model.n_stations, model.n_points, model.n_channels) == (5, 6, 25)
-    assert (model.n_chordwise, model.n_flapwise, model.n_torsion) == (5, 5, 5)
+    assert (model.n_chordwise, model.n_flapwise, model.n_torsion) == (5, 5, 3)  # torsion: 1 static + 2 modes
     at = beamsense.Model.from_config(EXAMPLE, at=[0.7, 0.8])
     np.testing.assert_allclose(at.points[-2:], [0.7, 0.8])
     with pytest.raises(beamsense.InputError):
         beamsense.Model.from_config(EXAMPLE, at=[2.0])  # beyond the 0.91 m beam
 
 
-def test_torsion_matrix_is_g_times_mode_slope(model):
+def test_torsion_matrix_is_g_times_mode_slope(model5):
+    model = model5  # the numpy formulas below are of 5 cantilever modes in every direction
     # Rows: the shear channels in canonical order, two rosettes per station; circle: g = R.
     radius = 0.0725 / 2
     names = model.channel_names
@@ -35,7 +36,8 @@ def test_torsion_matrix_is_g_times_mode_slope(model):
     np.testing.assert_allclose(model.At, expected, rtol=1e-10, atol=1e-12)
 
 
-def test_pseudo_inverses_and_conditioning_match_numpy(model):
+def test_pseudo_inverses_and_conditioning_match_numpy(model5):
+    model = model5  # the numpy formulas below are of 5 cantilever modes in every direction
     np.testing.assert_allclose(model.At_pinv, np.linalg.pinv(model.At), rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(model.Nv_pinv, np.linalg.pinv(model.Nv), rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(model.Nw_pinv, np.linalg.pinv(model.Nw), rtol=1e-8, atol=1e-12)

@@ -77,7 +77,8 @@ def test_bad_derivative_and_xi():
         modes.evaluate("abc")
 
 
-def test_model_modes_are_the_configs(model):
+def test_model_modes_are_the_configs(model5):
+    model = model5
     m = model.modes
     assert m.chordwise.count == m.flapwise.count == m.torsion.count == 5
     xi = model.points[: model.n_stations]

@@ -15,13 +15,19 @@ def errors(model, load=LOAD):
     return {k: np.abs(shape[k] - truth[k]) / np.abs(truth[k]) for k in ("v", "w", "phi")}
 
 
-def test_modes_row_5_equals_the_example_model(model):
+def test_modes_row_5_equals_the_example_model(model5):
+    model = model5
     table, rows = study.modes(EXAMPLE, LOAD)
-    assert [r["modes"] for r in rows] == [1, 2, 3, 4, 5, 6]  # up to stations + 1
-    assert rows[5]["underdetermined"] and not rows[4]["underdetermined"]
-    expected = errors(model)  # the example has 5 modes in every direction
+    # up to stations + 1, with the example's static torsion shape, then without it
+    assert [r["modes"] for r in rows] == [1, 2, 3, 4, 5, 6] * 2
+    assert [r["torsion_static"] for r in rows] == [1] * 6 + [0] * 6
+    assert rows[11]["underdetermined"] and not rows[10]["underdetermined"]
+    assert rows[4]["underdetermined"]  # 5 modes + the static shape: 6 torsion shapes, 5 stations
+    expected = errors(model)  # the model has 5 modes in every direction
     for key in ("v", "w", "phi"):
-        np.testing.assert_allclose(rows[4]["err_" + key], expected[key], rtol=1e-9)
+        np.testing.assert_allclose(rows[10]["err_" + key], expected[key], rtol=1e-9)
+    # a linear twist shape alone grows from the last station to the tip as L / x_S
+    assert 1.0 < rows[0]["conditioning"].tip_growth_phi < 2 * 0.91 / 0.54
     assert "modes" in table and len(table["modes"]) == len(next(iter(table.values())))
 
 

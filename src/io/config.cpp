@@ -549,10 +549,15 @@ Config load_config(const std::filesystem::path& path) {
 
 Config parse_config(const std::string& yaml, const std::string& source) { return parse(yaml, source, {}); }
 
-Config with_thesis_shear_model(Config config) {
+Config with_thesis_model(Config config) {
   for (Station& station : config.layout.stations)
     for (Sensor& sensor : station.sensors) sensor.point.h_eta = sensor.point.h_zeta = 0.0;
   config.options.shear_model = ShearModel::torsion_only;
+  for (ModeSource* source : {&config.chordwise, &config.flapwise, &config.torsion}) {
+    ModeSource thesis;  // analytic cantilever modes, no static shapes
+    thesis.count = 5;
+    *source = thesis;
+  }
   return config;
 }
 

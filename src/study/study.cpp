@@ -81,6 +81,17 @@ Comparison compare(const Model& model, const Shape& shape, const std::vector<Tru
 using Counts = std::array<int, 3>;
 
 Model build_with(const Config& config, const SensorLayout& layout, const Counts& counts, std::string& refusal) {
+  const std::pair<const char*, const ModeSource*> directions[] = {
+      {"chordwise", &config.chordwise}, {"flapwise", &config.flapwise}, {"torsion", &config.torsion}};
+  for (std::size_t d = 0; d < 3; ++d) {
+    const int statics = directions[d].second->static_shapes;
+    if (counts[d] + statics > limits::max_modes_per_direction)
+      throw InputError(fmt::format("{} modes and the config's {} static {} shape{} are {} shapes, more than the limit "
+                                   "of {} per direction: use at most {} modes",
+                                   counts[d], statics, directions[d].first, statics == 1 ? "" : "s",
+                                   counts[d] + statics, limits::max_modes_per_direction,
+                                   limits::max_modes_per_direction - statics));
+  }
   Config c = config;
   c.layout = layout;
   c.chordwise.count = counts[0];
@@ -176,17 +187,31 @@ Model build_model_with_modes(const Config& config, int modes, std::string& refus
 
 // ---- modes -------------------------------------------------------------------------------
 
-ModesStudy study_modes(const Config& config, const StudyCase& sc, int max_modes) {
+ModesStudy study_modes(const Config& config, const StudyCase& sc, int max_modes, bool other_torsion_static) {
   if (max_modes <= 0) max_modes = static_cast<int>(config.layout.stations.size()) + 1;
+  Config c = config;
+  const double L = c.beam.length;
+  std::vector<double>& points = c.options.output_points;
+  if (std::none_of(points.begin(), points.end(), [&](double x) { return std::abs(x - L) <= 1e-9 * L; }))
+    points.push_back(L);  // the tip, where a count that extrapolates shows
+  std::vector<int> families{config.torsion.static_shapes};
+  const bool has_torsion = config.torsion.count + config.torsion.static_shapes > 0;
+  if (other_torsion_static && has_torsion) families.push_back(config.torsion.static_shapes > 0 ? 0 : 1);
   ModesStudy study{sc, {}};
-  for (int n = 1; n <= max_modes; ++n) {
-    ModesRow row;
-    row.modes = n;
-    const Model model = build_model_with_modes(config, n, row.reason);
-    row.underdetermined = !row.reason.empty();
-    row.conditioning = model.conditioning;
-    row.result = simulate_and_compare(config, model, sc);
-    study.rows.push_back(std::move(row));
+  for (int statics : families) {
+    c.torsion.static_shapes = statics;
+    // Without static shapes the torsion direction needs vibration modes for the count to vary.
+    c.torsion.count = has_torsion && (config.torsion.count > 0 || statics == 0) ? 1 : 0;
+    for (int n = 1; n <= max_modes; ++n) {
+      ModesRow row;
+      row.modes = n;
+      row.torsion_static = statics;
+      const Model model = build_model_with_modes(c, n, row.reason);
+      row.underdetermined = !row.reason.empty();
+      row.conditioning = model.conditioning;
+      row.result = simulate_and_compare(c, model, sc);
+      study.rows.push_back(std::move(row));
+    }
   }
   return study;
 }

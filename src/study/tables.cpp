@@ -113,12 +113,17 @@ std::string render(const std::vector<std::vector<std::string>>& cells) {
 }  // namespace
 
 Table to_table(const ModesStudy& study) {
-  Table t = with_keys({"modes", "status", "cond_torsion", "cond_chordwise", "cond_flapwise"}, kComparisonColumns);
-  for (const ModesRow& r : study.rows)
+  Table t = with_keys({"modes", "torsion_static", "status", "cond_torsion", "cond_chordwise", "cond_flapwise",
+                       "tip_growth_v", "tip_growth_w", "tip_growth_phi"},
+                      kComparisonColumns);
+  for (const ModesRow& r : study.rows) {
+    const Conditioning& k = r.conditioning;
     add_comparison_rows(t,
-                        {static_cast<double>(r.modes), std::string(r.underdetermined ? "underdetermined" : "ok"),
-                         r.conditioning.torsion, r.conditioning.chordwise, r.conditioning.flapwise},
+                        {static_cast<double>(r.modes), static_cast<double>(r.torsion_static),
+                         std::string(r.underdetermined ? "underdetermined" : "ok"), k.torsion, k.chordwise,
+                         k.flapwise, k.tip_growth_v, k.tip_growth_w, k.tip_growth_phi},
                         r.result);
+  }
   return t;
 }
 

@@ -85,7 +85,7 @@ Validation run_validation(const Config& three, const Config& five, const Validat
       pct(l2.max_station_error_phi()), "%", at(worst_station(l2.err_phi, S)));
 
   // Sec. 5.5: modes vs stations (small load case 2).
-  val.modes_5_stations = study_modes(three, eb_s2);
+  val.modes_5_stations = study_modes(three, eb_s2, 0, false);  // the thesis's vibration modes
   const auto& m5 = val.modes_5_stations.rows;
   row("5.37", "small load case 2, 1 mode, 5 stations", "largest flapwise error", "about 7 %",
       pct(m5[0].result.max_station_error_w()), "%", "");
@@ -108,7 +108,7 @@ Validation run_validation(const Config& three, const Config& five, const Validat
   Config four = three;
   if (four.layout.stations.size() >= 3) {
     four.layout.stations.erase(four.layout.stations.begin() + 2);  // sec. 5.5.2 drops station 3
-    val.modes_4_stations = study_modes(four, eb_s2, static_cast<int>(four.layout.stations.size()) + 1);
+    val.modes_4_stations = study_modes(four, eb_s2, static_cast<int>(four.layout.stations.size()) + 1, false);
     const auto& m4 = val.modes_4_stations.rows;
     row("5.43", "small load case 2, 1 mode, 4 stations (no s3)", "largest flapwise error",
         "worse than with 5 stations", pct(m4[0].result.max_station_error_w()), "%",

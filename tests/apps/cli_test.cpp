@@ -876,12 +876,15 @@ TEST_F(Cli, ModeAndElementCountsAreCappedJustUnderAndJustOver) {
     r = run(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes + 1));
     EXPECT_GE(r.status, 100) << study << "\n" << r.err;
     EXPECT_NE(r.err.find("--modes"), std::string::npos) << r.err;
-    // Just under: the models are made (200 modes per direction); `stations` tabulates them as
-    // underdetermined, `faults` refuses the count as an input error (more torsion modes than
-    // stations); neither is an internal error.
-    r = run_expect(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes),
+    // Just under: the models are made (199 modes per direction and the example's static torsion
+    // shape: 200 shapes); `stations` tabulates them as underdetermined, `faults` refuses the count
+    // as an input error (more torsion modes than stations); neither is an internal error.
+    r = run_expect(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes - 1),
                    std::string_view(study) == "stations" ? 0 : 2);
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    // 200 modes and the static shape are over the limit: an input error that says so.
+    r = run_expect(fmt::format("study {} --config '{}' --out st --modes {}", study, kExample, max_modes), 2);
+    EXPECT_NE(r.err.find("static"), std::string::npos) << r.err;
   }
   r = run(fmt::format("study modes --config '{}' --out st --max-modes {}", kExample, max_modes + 1));
   EXPECT_GE(r.status, 100) << r.err;

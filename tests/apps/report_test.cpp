@@ -22,7 +22,7 @@ double ours(const CsvTable& t, const std::string& figure, const std::string& wha
   return std::nan("");
 }
 
-// The report reproduces chapter 5 with the thesis's shear-gauge model (with_thesis_shear_model).
+// The report reproduces chapter 5 with the thesis's shear-gauge model (with_thesis_model).
 CoreRun thesis_run(const SensorLayout& layout, int modes, TipLoad load, bool allow = false,
                    BeamTheory theory = BeamTheory::euler_bernoulli) {
   return core_run(without_transverse_shear(layout), modes, load, allow, theory, {kL}, ShearModel::torsion_only);

@@ -134,7 +134,8 @@ TEST(ConfigExamples, CircularBeamResolvesTheThesisLayout) {
   EXPECT_EQ(c.chordwise.kind, ModeSource::Kind::analytic);
   EXPECT_EQ(c.chordwise.count, 5);
   EXPECT_EQ(c.flapwise.count, 5);
-  EXPECT_EQ(c.torsion.count, 5);
+  EXPECT_EQ(c.torsion.count, 2);  // after one static tip-torque shape (docs/config.md)
+  EXPECT_EQ(c.torsion.static_shapes, 1);
   EXPECT_EQ(c.options.output_points, std::vector<double>{0.91});
   EXPECT_FALSE(c.options.allow_underdetermined);
   EXPECT_EQ(c.options.kinematics, Kinematics::small_slope);
@@ -165,7 +166,7 @@ TEST(ConfigExamples, BuildModelAppendsExtraPointsAfterTheConfiguredOnes) {
   EXPECT_EQ(m.points, (std::vector<double>{0.045, 0.090, 0.135, 0.270, 0.540, 0.91, 0.7}));
   EXPECT_EQ(m.n_chordwise, 5);
   EXPECT_EQ(m.n_flapwise, 5);
-  EXPECT_EQ(m.n_torsion, 5);
+  EXPECT_EQ(m.n_torsion, 3);  // 1 static shape + 2 modes
   EXPECT_EQ(m.n_channels, 25);
 }
 

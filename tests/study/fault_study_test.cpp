@@ -18,6 +18,7 @@ namespace {
 Config five_sensors(int modes) {
   Config c = load_config(BEAMSENSE_SOURCE_DIR "/examples/circular-beam-5-sensors.yaml");
   c.chordwise.count = c.flapwise.count = c.torsion.count = modes;
+  c.torsion.static_shapes = 0;  // n modes everywhere (the example has a static torsion shape)
   return c;
 }
 

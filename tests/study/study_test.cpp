@@ -19,50 +19,70 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void expect_same_errors(const Comparison& c, const CoreRun& core, double tol = 1e-12) {
+void expect_same_errors(const Comparison& c, const CoreRun& core, double tol = 1e-12, double err_abs = 1e-13) {
   ASSERT_EQ(c.xi.size(), core.model.points.size());
   for (int p = 0; p < core.model.n_points(); ++p) {
     EXPECT_NEAR(c.w[p], core.w[p], tol * std::abs(core.w[p]) + 1e-15) << p;
     EXPECT_NEAR(c.v[p], core.v[p], tol * std::abs(core.v[p]) + 1e-15) << p;
     EXPECT_NEAR(c.phi[p], core.phi[p], tol * std::abs(core.phi[p]) + 1e-15) << p;
-    EXPECT_NEAR(c.err_w[p], core.err(1, p), 1e-9 * core.err(1, p) + 1e-13) << p;
-    EXPECT_NEAR(c.err_phi[p], core.err(2, p), 1e-9 * core.err(2, p) + 1e-13) << p;
+    EXPECT_NEAR(c.err_w[p], core.err(1, p), 1e-9 * core.err(1, p) + err_abs) << p;
+    EXPECT_NEAR(c.err_phi[p], core.err(2, p), 1e-9 * core.err(2, p) + err_abs) << p;
   }
 }
 
 }  // namespace
 
 TEST(StudyModes, EveryRowEqualsTheCoreAndSixModesAreFlagged) {
-  const Config config = load_config(kThree);
+  const Config config = load_config(kThree);  // torsion: 1 static shape + modes
   const ModesStudy study = study_modes(config, StudyCase{kSmall2});
-  ASSERT_EQ(study.rows.size(), 6u);  // 1 .. stations + 1
-  for (const ModesRow& row : study.rows) {
-    const bool under = row.modes > 5;
-    EXPECT_EQ(row.underdetermined, under) << row.modes;
+  // 1 .. stations + 1 modes with the example's static torsion shape, then without it.
+  ASSERT_EQ(study.rows.size(), 12u);
+  for (std::size_t i = 0; i < study.rows.size(); ++i) {
+    const ModesRow& row = study.rows[i];
+    const int statics = i < 6 ? 1 : 0;
+    EXPECT_EQ(row.modes, static_cast<int>(i % 6) + 1);
+    EXPECT_EQ(row.torsion_static, statics);
+    // 5 stations determine 5 bending modes and 5 torsion shapes (modes + static ones).
+    const bool under = row.modes > 5 || row.modes + statics > 5;
+    EXPECT_EQ(row.underdetermined, under) << row.modes << " " << statics;
     if (under) {
       // The core refuses it, and its minimum-norm answer is what the row holds.
-      EXPECT_THROW(core_run(three_sensors(), row.modes, kSmall2), ModelError);
+      EXPECT_THROW(core_run(three_sensors(), row.modes, kSmall2, false, BeamTheory::euler_bernoulli, {kL},
+                            ShearModel::transverse_shear, statics),
+                   ModelError);
       EXPECT_NE(row.reason.find("underdetermined"), std::string::npos) << row.reason;
     }
-    expect_same_errors(row.result, core_run(three_sensors(), row.modes, kSmall2, under));
+    // With the static shape A_t is less well conditioned (cond 13 .. 6e5 here): phi agrees to 1e-10.
+    expect_same_errors(row.result,
+                       core_run(three_sensors(), row.modes, kSmall2, under, BeamTheory::euler_bernoulli, {kL},
+                                ShearModel::transverse_shear, statics),
+                       statics ? 1e-9 : 1e-12, statics ? 1e-10 : 1e-13);
   }
+  // The tip growth of a single static tip-torque shape (a linear twist) is L / x_S exactly; the
+  // examples' 2 modes + 1 static shape extrapolate more, the 4 + 1 of a 5-parameter fit far more.
+  const double linear = kL / kStations.back();
+  EXPECT_LT(study.rows[0].conditioning.tip_growth_phi, 2.0 * linear);
+  EXPECT_GT(study.rows[3].conditioning.tip_growth_phi, 20.0 * linear);
+  EXPECT_GT(study.rows[3].conditioning.tip_growth_phi, study.rows[1].conditioning.tip_growth_phi);
   // The thesis's figures (sec. 5.5.1), on the thesis's model (gamma = g phi' in the strains and
   // the solve): 1 mode about 7 % bending and 9 % twist; 6 modes about 21 %.
-  const Config thesis = with_thesis_shear_model(config);
-  const ModesStudy as_thesis = study_modes(thesis, StudyCase{kSmall2});
+  const Config thesis = with_thesis_model(config);
+  const ModesStudy as_thesis = study_modes(thesis, StudyCase{kSmall2}, 0, false);
+  ASSERT_EQ(as_thesis.rows.size(), 6u);
   EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_w(), 0.07, 0.015);
   EXPECT_NEAR(as_thesis.rows[0].result.max_station_error_phi(), 0.09, 0.015);
   for (const ModesRow& row : as_thesis.rows)  // 5 modes is the best (fig. 5.41)
     EXPECT_GE(row.result.max_station_error_w(), as_thesis.rows[4].result.max_station_error_w()) << row.modes;
   EXPECT_NEAR(as_thesis.rows[5].result.max_station_error_w(), 0.21, 0.04);
   // With the transverse shear in the strains and the solve, 1 mode misses the tip load's shear
-  // force: its twist is worse than the thesis's (12 % measured), 5 modes stay within 1 %.
-  EXPECT_GT(study.rows[0].result.max_station_error_phi(), as_thesis.rows[0].result.max_station_error_phi());
-  EXPECT_LT(study.rows[4].result.max_station_error_phi(), 0.01);
+  // force: its twist (vibration modes only, rows 6..) is worse than the thesis's (12 % measured),
+  // 5 modes stay within 1 %.
+  EXPECT_GT(study.rows[6].result.max_station_error_phi(), as_thesis.rows[0].result.max_station_error_phi());
+  EXPECT_LT(study.rows[10].result.max_station_error_phi(), 0.01);
 }
 
 TEST(StudyStations, ADroppedStationHasNoValueAndTheOthersAreTheReducedCore) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   const StationsStudy study = study_stations(config, StudyCase{kSmall2}, {{0, 1, 3, 4}});
   ASSERT_EQ(study.rows.size(), 1u + 5u + 1u);
   expect_same_errors(study.rows[0].result, core_run(three_sensors(), 5, kSmall2));
@@ -102,7 +122,7 @@ TEST(StudyStations, ADroppedStationHasNoValueAndTheOthersAreTheReducedCore) {
 }
 
 TEST(StudyStations, BadSubsetsAreRefusedByName) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   EXPECT_NE(error_message([&] { study_stations(config, StudyCase{kSmall2}, {{0, 8}}); }).find("station 9"),
             std::string::npos);
   EXPECT_NE(error_message([&] { study_stations(config, StudyCase{kSmall2}, {{1, 1}}); }).find("twice"),
@@ -111,7 +131,7 @@ TEST(StudyStations, BadSubsetsAreRefusedByName) {
 }
 
 TEST(StudySensors, AddedSensorsFillTheLargestGapsOnTheOutline) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   const Config variant = add_sensors_evenly(config, 2, SensorKind::fbg);
   const CircleSection circle(kD);
   for (const Station& st : variant.layout.stations) {
@@ -153,7 +173,8 @@ TEST(StudySensors, AddedSensorsFillTheLargestGapsOnTheOutline) {
 }
 
 TEST(StudySensors, RmsErrorsEqualAnIndependentMonteCarloAndFiveSensorsWin) {
-  const Config three = load_config(kThree), five = load_config(kFive);
+  const Config three = with_five_torsion_modes(load_config(kThree)),
+               five = with_five_torsion_modes(load_config(kFive));
   NoiseSpec spec;
   spec.seeds = 60;
   const SensorsStudy study = study_sensors(three, five, StudyCase{kLarge2}, spec);
@@ -187,7 +208,7 @@ TEST(StudySensors, RmsErrorsEqualAnIndependentMonteCarloAndFiveSensorsWin) {
 }
 
 TEST(StudyNoise, StatisticsEqualAnIndependentMonteCarlo) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   NoiseSpec spec;
   spec.seeds = 40;
   spec.first_seed = 7;
@@ -228,7 +249,7 @@ TEST(StudyNoise, StatisticsEqualAnIndependentMonteCarlo) {
 }
 
 TEST(StudyLinearity, ReferenceAndReconstructionsAreTheCoreAtEachLoad) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   const std::vector<double> mags = decades(2, 4);
   ASSERT_EQ(mags.size(), 3u);
   EXPECT_DOUBLE_EQ(mags[2], 1e4);
@@ -251,7 +272,7 @@ TEST(StudyLinearity, ReferenceAndReconstructionsAreTheCoreAtEachLoad) {
 }
 
 TEST(StudyTables, CsvHasEmptyFieldsForNoValueAndRoundTripsNumbers) {
-  const Config config = load_config(kThree);
+  const Config config = with_five_torsion_modes(load_config(kThree));
   const StationsStudy study = study_stations(config, StudyCase{kSmall2});
   const Table t = to_table(study);
   const fs::path dir = test_dir();
@@ -290,9 +311,10 @@ TEST(StudyCli, ModesWritesTheCoreNumbersAndFlagsUnderdeterminedRows) {
   const CoreRun five = core_run(three_sensors(), 5, kSmall2);
   int seen = 0;
   for (std::size_t i = 0; i < csv.rows.size(); ++i) {
-    const int modes = static_cast<int>(csv.num(i, "modes"));
-    EXPECT_EQ(csv.text(i, "status"), modes == 6 ? "underdetermined" : "ok");
-    if (modes != 5) continue;
+    const int modes = static_cast<int>(csv.num(i, "modes")), statics = static_cast<int>(csv.num(i, "torsion_static"));
+    EXPECT_EQ(csv.text(i, "status"), modes + statics >= 6 ? "underdetermined" : "ok");
+    if (csv.text(i, "status") == "ok") EXPECT_GT(csv.num(i, "tip_growth_phi"), 1.0);
+    if (modes != 5 || statics != 0) continue;
     const int p = seen++;
     EXPECT_NEAR(csv.num(i, "err_w [%]"), 100 * five.err(1, p), 1e-9 * 100 * five.err(1, p));
     // The twist error is itself near round-off here (1e-5 %): allow round-off of phi too.

@@ -95,10 +95,12 @@ Config load_config(const std::filesystem::path& path);
 /// @throws ConfigError
 Config parse_config(const std::string& yaml, const std::string& source = "<string>");
 
-/// The config with the thesis's model of the shear gauges, gamma = g phi': every sensor's h set
-/// to zero and options.shear_model torsion-only (`report` reproduces chapter 5 with it; the
-/// thesis's strains had no transverse-shear part).
-Config with_thesis_shear_model(Config config);
+/// The config as the thesis's chapter 5 computed it: the shear gauges read gamma = g phi' (every
+/// sensor's h set to zero, options.shear_model torsion-only: the thesis's strains had no
+/// transverse-shear part) and 5 analytic cantilever modes in every direction, without static
+/// shapes (the shipped examples now use a static torsion shape, docs/config.md). `report`
+/// reproduces chapter 5 with it.
+Config with_thesis_model(Config config);
 
 /// Makes the three mode sets of a config (analytic cantilever modes, or tabulated modes
 /// loaded from a modes file).

@@ -68,7 +68,8 @@ Model build_model_with_modes(const Config& config, int modes, std::string& refus
 // ---- modes (sec. 5.5.1) -----------------------------------------------------------------
 
 struct ModesRow {
-  int modes = 0;
+  int modes = 0;                 ///< vibration modes per direction
+  int torsion_static = 0;        ///< static torsion shapes placed before them (docs/config.md)
   bool underdetermined = false;  ///< build_model refused; the row is the minimum-norm answer
   std::string reason;            ///< build_model's refusal, when underdetermined
   Conditioning conditioning;
@@ -78,8 +79,13 @@ struct ModesStudy {
   StudyCase study_case;
   std::vector<ModesRow> rows;  ///< modes = 1 .. max_modes
 };
-/// Error at every point vs the number of modes, 1 .. max_modes (0: stations + 1).
-ModesStudy study_modes(const Config& config, const StudyCase& study_case, int max_modes = 0);
+/// Error at every point vs the number of modes, 1 .. max_modes (0: stations + 1), with the tip
+/// x = L among the points (added when the config does not report it) and each row's
+/// Conditioning::tip_growth_*. Rows: the config's shapes with the count varied; then, when
+/// `other_torsion_static` and the config has torsion shapes, the same with the other choice of
+/// the static torsion shape (none when the config has some, one tip-torque shape otherwise).
+ModesStudy study_modes(const Config& config, const StudyCase& study_case, int max_modes = 0,
+                       bool other_torsion_static = true);
 
 // ---- stations (sec. 5.5.2) --------------------------------------------------------------
 
