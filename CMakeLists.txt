@@ -45,6 +45,8 @@ if(NOT BEAMSENSE_LIBYAML OR NOT BEAMSENSE_LIBYAML_INCLUDE)
 endif()
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+# HDF5 (Debian libhdf5-dev, the serial C library): the hdf5 layer's strain and shape files.
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # ---- library: one target per layer ---------------------------------------
 # src/<layer>/ and include/beamsense/<layer>/; the layers and what each may use are listed
@@ -59,6 +61,7 @@ set(BEAMSENSE_PRIVATE_DEPS_section fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_rotor fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_frontend fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_io fmt::fmt yaml)
+set(BEAMSENSE_PRIVATE_DEPS_hdf5 fmt::fmt HDF5::HDF5)
 set(BEAMSENSE_PRIVATE_DEPS_simulate fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe_truth fmt::fmt)

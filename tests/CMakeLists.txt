@@ -18,6 +18,9 @@ foreach(src ${BEAMSENSE_TEST_SOURCES})
     BEAMSENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BEAMSENSE_CLI="$<TARGET_FILE:beamsense_cli>")
   add_dependencies(${name} beamsense_cli)
+  if(name STREQUAL hdf5_io_test)
+    target_link_libraries(${name} PRIVATE HDF5::HDF5)  # makes its input files with the C library
+  endif()
   # Labels: `unit` tests exercise the library in-process (also run under the sanitizers);
   # `integration` tests run programs (the CLI, serve/replay, ccx, Chromium).
   if(name IN_LIST BEAMSENSE_INTEGRATION_TESTS)

@@ -1,10 +1,13 @@
-// beamsense reconstruct: strain CSV in, shape CSV out, one solve per frame.
+// beamsense reconstruct: strain CSV or HDF5 in, shape CSV or HDF5 out (by the extension), one
+// solve per frame.
 // Exit status 0 when every frame solved, 3 when some were flagged (written as NaN, or solved
 // without a failed reading; reported on stderr), 2 on bad input (then the output path is left
 // untouched). --faults runs the fault monitor (docs/faults.md) and writes its log.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +17,7 @@
 
 #include "beamsense/core/error.hpp"
 #include "beamsense/io/config.hpp"
+#include "beamsense/hdf5/hdf5_io.hpp"
 #include "beamsense/io/csv.hpp"
 #include "beamsense/core/model.hpp"
 #include "beamsense/core/solve.hpp"
@@ -36,12 +40,16 @@ struct ReconstructOptions {
 void setup(CLI::App& sub, ReconstructOptions& o) {
   add_config_option(sub, o.config);
   sub.add_option("--strains", o.strains,
-                 "strain CSV to read: a time [s] column and one column per channel, matched by name "
-                 "(dimensionless strain unless --microstrain)")
+                 "strains to read: a CSV (a time [s] column and one column per channel, matched by name; "
+                 "dimensionless strain unless --microstrain) or, by the extension .h5/.hdf5, an HDF5 file "
+                 "(/time and /strains with attribute `channels`, or a dataset per channel; units from the "
+                 "attribute `units`; docs/file-formats.md \"HDF5\")")
       ->required();
   sub.add_option("--out,-o", o.out,
-                 "shape CSV to write: time [s], xi [m], v [m], w [m], phi [rad] (and u [m] with exact "
-                 "kinematics) at the stations, the config's output points and --at; written atomically")
+                 "shapes to write: a CSV (time [s], xi [m], v [m], w [m], phi [rad], and u [m] with exact "
+                 "kinematics, a row per point) or, by the extension .h5/.hdf5, an HDF5 file (/time, /xi, /v, /w, "
+                 "/phi, frames x points, with the config and the faults as attributes); at the stations, the "
+                 "config's output points and --at; written atomically")
       ->required();
   add_at_option(sub, o.at);
   o.kinematics_option = add_enum_option(
@@ -59,26 +67,44 @@ void setup(CLI::App& sub, ReconstructOptions& o) {
 
 std::string fault_log_path(const ReconstructOptions& o) {
   if (!o.fault_log.empty()) return o.fault_log;
-  const std::string stem = o.out.size() > 4 && o.out.ends_with(".csv") ? o.out.substr(0, o.out.size() - 4) : o.out;
+  std::string stem = o.out;
+  for (const char* ext : {".csv", ".h5", ".hdf5"})
+    if (stem.size() > std::string_view(ext).size() && stem.ends_with(ext)) stem.resize(stem.size() - std::string_view(ext).size());
   return stem + ".faults.csv";
 }
 
-int run(const ReconstructOptions& o) {
-  if (!o.fault_log.empty() && !o.faults) throw InputError("--fault-log needs --faults");
-  Config config = load_config(o.config);
-  if (o.kinematics_option->count() > 0) config.options.kinematics = o.kinematics;
-  const Model model = build_model(config, o.at);
-  for (const std::string& note : model.notes) fmt::print(stderr, "beamsense: note: {}\n", note);
+/// The shape CSV as a sink of solved frames.
+struct CsvShapes {
+  ShapeCsvWriter writer;
+  const std::vector<double>& points;
+  void write(double, const Shape& shape, const SolveSummary& summary) { writer.write(shape, points, summary.excluded); }
+  void fault(const FaultEvent&) {}
+  void commit() { writer.commit(); }
+};
 
-  // Columns are matched by name, so the canonical names serve whatever the file's order
-  // (config.channels only matters to header-less streams).
+/// The HDF5 shape file as a sink; the fault events also go into its /fault_events dataset.
+struct Hdf5Shapes {
+  ShapeHdf5Writer writer;
+  const std::vector<std::string>& names;
+  std::string row;
+  void write(double time, const Shape& shape, const SolveSummary& summary) {
+    writer.write(time, shape, summary.status, summary.excluded, summary.bad_channel);
+  }
+  void fault(const FaultEvent& e) {
+    row.clear();
+    append_fault_row(row, e, names);
+    while (!row.empty() && row.back() == '\n') row.pop_back();
+    writer.add_fault_event_row(row);
+  }
+  void commit() { writer.commit(); }
+};
+
+template <class Reader, class Shapes>
+int reconstruct_frames(const ReconstructOptions& o, const Config& config, const Model& model, Reader& reader,
+                       Shapes& shapes) {
   const std::vector<std::string> names = model.layout.channel_names();
-  StrainCsvReader reader(o.strains, names,
-                         StrainCsvOptions{o.microstrain ? StrainUnit::microstrain : StrainUnit::strain});
   std::size_t warnings_printed = 0;
   print_new_warnings(reader.warnings(), warnings_printed);
-
-  ShapeCsvWriter writer(o.out, model.options.kinematics == Kinematics::exact, o.faults);
   std::optional<FaultMonitor> monitor;
   std::optional<FaultLogWriter> log;
   if (o.faults) {
@@ -93,9 +119,12 @@ int run(const ReconstructOptions& o) {
   while (reader.next(time, frame)) {
     ++frames;
     const SolveSummary summary = monitor ? monitor->process(ws, frame, time) : solve(model, ws, frame, time);
-    writer.write(ws.shape, model.points, summary.excluded);
+    shapes.write(time, ws.shape, summary);
     if (monitor) {
-      for (const FaultEvent& e : monitor->events()) log->write(e);
+      for (const FaultEvent& e : monitor->events()) {
+        log->write(e);
+        shapes.fault(e);
+      }
       events += static_cast<std::int64_t>(monitor->events().size());
       if (monitor->needs_reconfiguration()) monitor->reconfigure();  // a second fault: between frames
     }
@@ -114,7 +143,7 @@ int run(const ReconstructOptions& o) {
     }
     print_new_warnings(reader.warnings(), warnings_printed);
   }
-  writer.commit();
+  shapes.commit();
   if (log) {
     log->commit();
     fmt::print(stderr, "beamsense: fault monitor: {} event{} written to {}; {} channel{} left out at the end\n",
@@ -123,6 +152,49 @@ int run(const ReconstructOptions& o) {
   }
   fmt::print(stderr, "beamsense: reconstructed {} frame{}, {} flagged\n", frames, frames == 1 ? "" : "s", flagged);
   return flagged == 0 ? exit_ok : exit_flagged;
+}
+
+template <class Reader>
+int reconstruct_into(const ReconstructOptions& o, const Config& config, const Model& model, Reader& reader) {
+  const bool exact = model.options.kinematics == Kinematics::exact;
+  if (is_hdf5_path(o.out)) {
+    ShapeHdf5Metadata meta;
+    std::ifstream in(o.config, std::ios::binary);  // read by load_config a moment ago
+    meta.config_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    meta.config_path = o.config;
+    meta.strains_path = o.strains;
+    meta.kinematics = exact ? "exact" : "small-slope";
+    meta.faults = o.faults ? "on (fault monitor; events in /fault_events and in " + fault_log_path(o) + ")" : "off";
+    const std::vector<std::string> names = model.layout.channel_names();
+    meta.channels = names;
+    Hdf5Shapes shapes{ShapeHdf5Writer(o.out, model.points, exact, o.faults, std::move(meta)), names, {}};
+    return reconstruct_frames(o, config, model, reader, shapes);
+  }
+  CsvShapes shapes{ShapeCsvWriter(o.out, exact, o.faults), model.points};
+  return reconstruct_frames(o, config, model, reader, shapes);
+}
+
+int run(const ReconstructOptions& o) {
+  if (!o.fault_log.empty() && !o.faults) throw InputError("--fault-log needs --faults");
+  Config config = load_config(o.config);
+  if (o.kinematics_option->count() > 0) config.options.kinematics = o.kinematics;
+  const Model model = build_model(config, o.at);
+  for (const std::string& note : model.notes) fmt::print(stderr, "beamsense: note: {}\n", note);
+
+  // Columns are matched by name, so the canonical names serve whatever the file's order
+  // (config.channels only matters to header-less streams).
+  const std::vector<std::string> names = model.layout.channel_names();
+  if (is_hdf5_path(o.strains)) {
+    if (o.microstrain)
+      throw InputError(fmt::format("--microstrain: an HDF5 file gives its unit in the attribute `units` of /strains "
+                                   "or of each channel's dataset ('microstrain'); {} is HDF5",
+                                   o.strains));
+    StrainHdf5Reader reader(o.strains, names);
+    return reconstruct_into(o, config, model, reader);
+  }
+  StrainCsvReader reader(o.strains, names,
+                         StrainCsvOptions{o.microstrain ? StrainUnit::microstrain : StrainUnit::strain});
+  return reconstruct_into(o, config, model, reader);
 }
 
 }  // namespace

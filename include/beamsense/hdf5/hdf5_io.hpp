@@ -1,0 +1,114 @@
+#pragma once
+/// @file hdf5_io.hpp
+/// Layer hdf5: strain frames in and shapes out as HDF5 files (libhdf5, Debian libhdf5-dev), the
+/// format of long test campaigns. Layouts (docs/file-formats.md "HDF5"):
+///
+/// Input, either
+///   /time     (frames)              float, seconds
+///   /strains  (frames x channels)   float; attribute `channels`: string array, one name per
+///                                   column; optional attribute `units`: "strain" | "microstrain"
+/// or one 1-D dataset per channel, `/<channel name>` (or `/channels/<channel name>`), each as
+/// long as /time, each with an optional `units` attribute. Channels are matched by name, as in
+/// the CSV; extra ones are ignored. Integer and single-precision data are converted to double.
+/// Read in blocks of frames (hyperslabs), so that memory stays flat for files larger than RAM.
+///
+/// Output
+///   /time (frames), /xi (points), /v, /w, /phi (frames x points) [m, m, rad], /u with exact
+///   kinematics, /status (frames, uint8: SolveStatus), /bad_channel (frames, int32: the first
+///   failed reading, an index into `channels`, -1 for none), /excluded (frames, int32: channels
+///   left out); with faults /fault_events (strings, the fault log's rows
+///   time,channel,event,statistic,cause); root attributes: `format` "beamsense-shapes-1",
+///   `config` (the YAML text), `config_path`, `strains_path`, `channels`, `kinematics`,
+///   `frames`, `flagged` (frames with a failed reading or not solved), `tare`, `faults`;
+///   each dataset's `units`.
+/// Written into a temporary next to the target and renamed on commit(): a failed run leaves
+/// the target as it was.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "beamsense/core/solve.hpp"
+
+namespace beamsense {
+
+/// True when `path` names an HDF5 file by its extension (.h5, .hdf5, .he5; any case).
+bool is_hdf5_path(const std::filesystem::path& path);
+
+struct StrainHdf5Options {
+  /// Frames read per block; memory is about block_frames x channels x 8 bytes.
+  int block_frames = 65536;
+};
+
+/// Reads strain frames from an HDF5 file, frame by frame, in the caller's channel order.
+class StrainHdf5Reader {
+ public:
+  /// Opens the file and checks the layout. @throws InputError naming the file, the dataset or
+  /// attribute and what was expected (not HDF5, no /time, a channel missing, sizes that differ,
+  /// a non-numeric dataset, an unknown unit).
+  StrainHdf5Reader(const std::filesystem::path& path, std::vector<std::string> channels,
+                   StrainHdf5Options options = {});
+  StrainHdf5Reader(StrainHdf5Reader&&) noexcept;
+  StrainHdf5Reader& operator=(StrainHdf5Reader&&) noexcept;
+  ~StrainHdf5Reader();
+
+  /// The next frame's time and `values` (channel_count(), the constructor's order), in strain.
+  /// @returns false after the last frame. @throws InputError if a block cannot be read;
+  /// std::invalid_argument for a wrong values size.
+  bool next(double& time, Eigen::Ref<Eigen::VectorXd> values);
+
+  int channel_count() const;
+  std::int64_t frame_count() const;
+  /// 1-based index of the last frame returned (0 before the first): the "row" of messages.
+  std::int64_t row() const;
+  /// "file.h5:/strains" or "file.h5" (per-channel layout): where messages point.
+  const std::string& source() const;
+  /// Non-fatal findings (e.g. channels in the file that the config does not use).
+  const std::vector<std::string>& warnings() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What a shape file records besides the shapes (root attributes).
+struct ShapeHdf5Metadata {
+  std::string config_text;   ///< the config file's text
+  std::string config_path;
+  std::string strains_path;
+  std::string kinematics;    ///< "small-slope" | "exact"
+  std::vector<std::string> channels;  ///< canonical channel names (what /bad_channel indexes)
+  std::string tare = "none";
+  std::string faults = "off";
+};
+
+/// Writes shapes frame by frame into an HDF5 file (buffered in blocks of frames, chunked and
+/// extendible datasets); commit() makes it appear at the target path.
+class ShapeHdf5Writer {
+ public:
+  /// @throws InputError if the temporary cannot be created
+  ShapeHdf5Writer(const std::filesystem::path& path, std::vector<double> points, bool with_u, bool with_excluded,
+                  ShapeHdf5Metadata metadata, int block_frames = 4096);
+  ShapeHdf5Writer(ShapeHdf5Writer&&) noexcept;
+  ShapeHdf5Writer& operator=(ShapeHdf5Writer&&) noexcept;
+  /// `with_excluded`: the fault monitor runs (/fault_events is written).
+  /// Without commit(): the temporary is removed and the target left as it was.
+  ~ShapeHdf5Writer();
+
+  /// One frame (shape sizes = points). @throws std::invalid_argument on a size mismatch;
+  /// InputError when writing a block fails.
+  void write(double time, const Shape& shape, SolveStatus status, int excluded = 0, int bad_channel = -1);
+  /// A fault event to record in /fault_events (a row of the fault log CSV, without its line end).
+  void add_fault_event_row(std::string row);
+  /// Writes the rest, the attributes, closes and renames. @throws InputError
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace beamsense

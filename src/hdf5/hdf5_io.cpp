@@ -1,0 +1,586 @@
+#include "beamsense/hdf5/hdf5_io.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <system_error>
+#include <utility>
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include "beamsense/core/error.hpp"
+
+namespace beamsense {
+namespace fs = std::filesystem;
+
+namespace {
+
+// HDF5 prints its own error stack to stderr by default; every failure here is reported as an
+// InputError that names the file and the object instead.
+struct QuietErrors {
+  QuietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+void quiet() { static const QuietErrors once; }
+
+/// An HDF5 identifier closed by its own close function (file, dataset, space, type, attribute).
+class Handle {
+ public:
+  using Close = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Close close) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Close close_ = nullptr;
+};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool exists(hid_t loc, const std::string& name) {
+  // H5Lexists on each component of the path (it fails for a missing intermediate group).
+  std::string sofar;
+  std::size_t start = name.front() == '/' ? 1 : 0;
+  while (start <= name.size()) {
+    const std::size_t slash = name.find('/', start);
+    sofar = name.substr(0, slash == std::string::npos ? name.size() : slash);
+    if (H5Lexists(loc, sofar.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return true;
+}
+
+/// The dimensions of a dataset. @throws InputError
+std::vector<hsize_t> dims_of(hid_t dataset, const std::string& where) {
+  Handle space(H5Dget_space(dataset), H5Sclose);
+  const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
+  if (rank < 0) throw InputError(fmt::format("{}: cannot read the dataspace", where));
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+void require_numeric(hid_t dataset, const std::string& where) {
+  Handle type(H5Dget_type(dataset), H5Tclose);
+  const H5T_class_t c = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+  if (c != H5T_FLOAT && c != H5T_INTEGER)
+    throw InputError(fmt::format("{}: expected numbers (a float or integer dataset), found another type", where));
+}
+
+/// A string or string-array attribute (variable or fixed length). Empty optional when absent.
+std::optional<std::vector<std::string>> read_strings(hid_t object, const char* name, const std::string& where) {
+  if (H5Aexists(object, name) <= 0) return std::nullopt;
+  Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (!attr.valid() || !type.valid() || H5Tget_class(type.get()) != H5T_STRING)
+    throw InputError(fmt::format("{}: attribute `{}` must be a string or an array of strings", where, name));
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) throw InputError(fmt::format("{}: attribute `{}` cannot be read", where, name));
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    std::vector<char*> ptrs(static_cast<std::size_t>(n), nullptr);
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    if (n > 0 && H5Aread(attr.get(), mem.get(), ptrs.data()) < 0)
+      throw InputError(fmt::format("{}: attribute `{}` cannot be read", where, name));
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    if (n > 0) H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, ptrs.data());
+  } else {
+    const std::size_t size = H5Tget_size(type.get());
+    std::vector<char> buffer(static_cast<std::size_t>(n) * size + 1, '\0');
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), size);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    if (n > 0 && H5Aread(attr.get(), mem.get(), buffer.data()) < 0)
+      throw InputError(fmt::format("{}: attribute `{}` cannot be read", where, name));
+    for (hssize_t i = 0; i < n; ++i) {
+      const char* p = buffer.data() + static_cast<std::size_t>(i) * size;
+      std::string s(p, size);
+      s.erase(std::find(s.begin(), s.end(), '\0'), s.end());  // null-terminated or -padded
+      while (!s.empty() && s.back() == ' ') s.pop_back();     // space-padded
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+/// 1 for strain, 1e-6 for microstrain. @throws InputError for another unit
+double unit_scale(hid_t object, const std::string& where) {
+  const auto units = read_strings(object, "units", where);
+  if (!units) return 1.0;
+  if (units->size() != 1) throw InputError(fmt::format("{}: attribute `units` must be one string", where));
+  const std::string u = lower(units->front());
+  if (u == "strain" || u == "1" || u.empty()) return 1.0;
+  if (u == "microstrain" || u == "ustrain" || u == "µε" || u == "ue") return 1e-6;
+  throw InputError(fmt::format("{}: attribute `units` is '{}'; expected 'strain' or 'microstrain'", where,
+                               units->front()));
+}
+
+}  // namespace
+
+bool is_hdf5_path(const fs::path& path) {
+  const std::string ext = lower(path.extension().string());
+  return ext == ".h5" || ext == ".hdf5" || ext == ".he5";
+}
+
+// ---- reader ------------------------------------------------------------------------------
+
+struct StrainHdf5Reader::Impl {
+  std::string path, src;
+  std::vector<std::string> channels, warnings;
+  Handle file, time;
+  Handle matrix;                      // 2-D layout: /strains
+  std::vector<int> column;            // 2-D layout: file column of each wanted channel
+  std::vector<Handle> per_channel;    // per-channel layout: a dataset per wanted channel
+  std::vector<double> scale;          // per wanted channel
+  hsize_t frames = 0, file_columns = 0;
+  int block = 0;
+  // the current block
+  std::vector<double> times, raw;     // raw: block x file_columns (2-D) or block x channels
+  hsize_t block_start = 0, block_size = 0, next_in_block = 0;
+  std::int64_t returned = 0;
+
+  std::string at(const std::string& object) const { return fmt::format("{}:{}", path, object); }
+
+  void read_block() {
+    block_start += block_size;
+    block_size = std::min<hsize_t>(static_cast<hsize_t>(block), frames - block_start);
+    next_in_block = 0;
+    if (block_size == 0) return;
+    times.resize(block_size);
+    read_1d(time.get(), block_start, block_size, times.data(), at("/time"));
+    if (matrix.valid()) {
+      raw.resize(block_size * file_columns);
+      Handle space(H5Dget_space(matrix.get()), H5Sclose);
+      const std::array<hsize_t, 2> start{block_start, 0}, count{block_size, file_columns};
+      Handle mem(H5Screate_simple(2, count.data(), nullptr), H5Sclose);
+      if (H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0 ||
+          H5Dread(matrix.get(), H5T_NATIVE_DOUBLE, mem.get(), space.get(), H5P_DEFAULT, raw.data()) < 0)
+        throw InputError(fmt::format("{}: frames {}..{} cannot be read", at("/strains"), block_start + 1,
+                                     block_start + block_size));
+    } else {
+      raw.resize(block_size * channels.size());
+      std::vector<double> one(block_size);
+      for (std::size_t c = 0; c < channels.size(); ++c) {
+        read_1d(per_channel[c].get(), block_start, block_size, one.data(), at(channels[c]));
+        for (hsize_t f = 0; f < block_size; ++f) raw[f * channels.size() + c] = one[f];
+      }
+    }
+  }
+
+  static void read_1d(hid_t dataset, hsize_t start, hsize_t count, double* out, const std::string& where) {
+    Handle space(H5Dget_space(dataset), H5Sclose);
+    Handle mem(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    if (H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr) < 0 ||
+        H5Dread(dataset, H5T_NATIVE_DOUBLE, mem.get(), space.get(), H5P_DEFAULT, out) < 0)
+      throw InputError(fmt::format("{}: frames {}..{} cannot be read", where, start + 1, start + count));
+  }
+};
+
+StrainHdf5Reader::StrainHdf5Reader(const fs::path& path, std::vector<std::string> channels, StrainHdf5Options options)
+    : impl_(std::make_unique<Impl>()) {
+  quiet();
+  Impl& m = *impl_;
+  m.path = path.string();
+  m.channels = std::move(channels);
+  m.block = std::max(1, options.block_frames);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: no such file (HDF5 strain file)", m.path));
+  if (H5Fis_hdf5(m.path.c_str()) <= 0)
+    throw InputError(fmt::format("{}: not an HDF5 file (expected the layout of docs/file-formats.md \"HDF5\")", m.path));
+  m.file = Handle(H5Fopen(m.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!m.file.valid()) throw InputError(fmt::format("{}: cannot open the HDF5 file", m.path));
+
+  if (!exists(m.file.get(), "/time"))
+    throw InputError(fmt::format("{}: no dataset /time; expected /time (frames) beside /strains (frames x channels) "
+                                 "or one dataset per channel",
+                                 m.path));
+  m.time = Handle(H5Dopen2(m.file.get(), "/time", H5P_DEFAULT), H5Dclose);
+  if (!m.time.valid()) throw InputError(fmt::format("{}: /time is not a dataset", m.path));
+  require_numeric(m.time.get(), m.at("/time"));
+  const auto tdims = dims_of(m.time.get(), m.at("/time"));
+  if (tdims.size() != 1)
+    throw InputError(fmt::format("{}: expected a 1-D dataset (frames), found {} dimensions", m.at("/time"), tdims.size()));
+  m.frames = tdims[0];
+
+  if (exists(m.file.get(), "/strains")) {
+    m.src = m.at("/strains");
+    m.matrix = Handle(H5Dopen2(m.file.get(), "/strains", H5P_DEFAULT), H5Dclose);
+    if (!m.matrix.valid()) throw InputError(fmt::format("{}: not a dataset", m.src));
+    require_numeric(m.matrix.get(), m.src);
+    const auto dims = dims_of(m.matrix.get(), m.src);
+    if (dims.size() != 2)
+      throw InputError(fmt::format("{}: expected a 2-D dataset (frames x channels), found {} dimension{}", m.src,
+                                   dims.size(), dims.size() == 1 ? "" : "s"));
+    if (dims[0] != m.frames)
+      throw InputError(fmt::format("{}: {} frames, but /time has {}", m.src, dims[0], m.frames));
+    m.file_columns = dims[1];
+    const auto names = read_strings(m.matrix.get(), "channels", m.src);
+    if (!names)
+      throw InputError(fmt::format("{}: no attribute `channels` (a string array naming each of the {} columns)", m.src,
+                                   m.file_columns));
+    if (names->size() != m.file_columns)
+      throw InputError(fmt::format("{}: attribute `channels` names {} columns, the dataset has {}", m.src,
+                                   names->size(), m.file_columns));
+    std::map<std::string, int> index;
+    for (std::size_t i = 0; i < names->size(); ++i)
+      if (!index.emplace((*names)[i], static_cast<int>(i)).second)
+        throw InputError(fmt::format("{}: channel '{}' is named twice in attribute `channels`", m.src, (*names)[i]));
+    std::vector<std::string> missing;
+    for (const std::string& c : m.channels) {
+      const auto it = index.find(c);
+      if (it == index.end()) {
+        missing.push_back(c);
+        continue;
+      }
+      m.column.push_back(it->second);
+      index.erase(it);
+    }
+    if (!missing.empty())
+      throw InputError(fmt::format("{}: attribute `channels` lacks {} channel{} of the config: {}", m.src,
+                                   missing.size(), missing.size() == 1 ? "" : "s", fmt::join(missing, ", ")));
+    if (!index.empty())
+      m.warnings.push_back(fmt::format("{}: {} column{} not used by the config (e.g. '{}')", m.src, index.size(),
+                                       index.size() == 1 ? "" : "s", index.begin()->first));
+    m.scale.assign(m.channels.size(), unit_scale(m.matrix.get(), m.src));
+  } else {
+    // One dataset per channel, at the root or in /channels.
+    m.src = m.path;
+    const std::string group = exists(m.file.get(), "/channels") ? "/channels/" : "/";
+    std::vector<std::string> missing;
+    for (const std::string& c : m.channels) {
+      const std::string name = group + c;
+      if (!exists(m.file.get(), name)) {
+        missing.push_back(c);
+        continue;
+      }
+      Handle d(H5Dopen2(m.file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+      if (!d.valid()) throw InputError(fmt::format("{}: not a dataset", m.at(name)));
+      require_numeric(d.get(), m.at(name));
+      const auto dims = dims_of(d.get(), m.at(name));
+      if (dims.size() != 1 || dims[0] != m.frames)
+        throw InputError(fmt::format("{}: expected a 1-D dataset of {} frames (as /time)", m.at(name), m.frames));
+      m.scale.push_back(unit_scale(d.get(), m.at(name)));
+      m.per_channel.push_back(std::move(d));
+    }
+    if (!missing.empty())
+      throw InputError(fmt::format("{}: no /strains dataset, and {} of the config's {} channel datasets {} missing "
+                                   "under {} (e.g. {}{}); expected /strains (frames x channels) with attribute "
+                                   "`channels`, or one dataset per channel",
+                                   m.path, missing.size(), m.channels.size(), missing.size() == 1 ? "is" : "are",
+                                   group, group, missing.front()));
+  }
+}
+
+StrainHdf5Reader::StrainHdf5Reader(StrainHdf5Reader&&) noexcept = default;
+StrainHdf5Reader& StrainHdf5Reader::operator=(StrainHdf5Reader&&) noexcept = default;
+StrainHdf5Reader::~StrainHdf5Reader() = default;
+
+bool StrainHdf5Reader::next(double& time, Eigen::Ref<Eigen::VectorXd> values) {
+  Impl& m = *impl_;
+  if (values.size() != static_cast<Eigen::Index>(m.channels.size()))
+    throw std::invalid_argument("StrainHdf5Reader::next: values has the wrong size");
+  if (m.next_in_block >= m.block_size) {
+    m.read_block();
+    if (m.block_size == 0) return false;
+  }
+  const hsize_t f = m.next_in_block++;
+  time = m.times[f];
+  if (m.matrix.valid()) {
+    const double* row = m.raw.data() + f * m.file_columns;
+    for (std::size_t c = 0; c < m.channels.size(); ++c)
+      values[static_cast<Eigen::Index>(c)] = m.scale[c] * row[m.column[c]];
+  } else {
+    const double* row = m.raw.data() + f * m.channels.size();
+    for (std::size_t c = 0; c < m.channels.size(); ++c) values[static_cast<Eigen::Index>(c)] = m.scale[c] * row[c];
+  }
+  ++m.returned;
+  return true;
+}
+
+int StrainHdf5Reader::channel_count() const { return static_cast<int>(impl_->channels.size()); }
+std::int64_t StrainHdf5Reader::frame_count() const { return static_cast<std::int64_t>(impl_->frames); }
+std::int64_t StrainHdf5Reader::row() const { return impl_->returned; }
+const std::string& StrainHdf5Reader::source() const { return impl_->src; }
+const std::vector<std::string>& StrainHdf5Reader::warnings() const { return impl_->warnings; }
+
+// ---- writer ------------------------------------------------------------------------------
+
+namespace {
+
+Handle create_extendible(hid_t file, const char* name, hid_t type, hsize_t columns, hsize_t chunk_frames,
+                         const std::string& where) {
+  const int rank = columns == 0 ? 1 : 2;
+  const std::array<hsize_t, 2> dims{0, columns}, max{H5S_UNLIMITED, columns},
+      chunk{chunk_frames, std::max<hsize_t>(columns, 1)};
+  Handle space(H5Screate_simple(rank, dims.data(), max.data()), H5Sclose);
+  Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(props.get(), rank, chunk.data());
+  H5Pset_obj_track_times(props.get(), false);  // no clock in the file: the same run gives the same bytes
+  Handle d(H5Dcreate2(file, name, type, space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) throw InputError(fmt::format("{}: cannot create dataset {}", where, name));
+  return d;
+}
+
+void append_rows(hid_t dataset, hid_t mem_type, hsize_t start, hsize_t rows, hsize_t columns, const void* data,
+                 const std::string& where) {
+  const int rank = columns == 0 ? 1 : 2;
+  const std::array<hsize_t, 2> size{start + rows, columns}, offset{start, 0}, count{rows, columns};
+  if (H5Dset_extent(dataset, size.data()) < 0)
+    throw InputError(fmt::format("{}: cannot extend a dataset (disk full?)", where));
+  Handle space(H5Dget_space(dataset), H5Sclose);
+  Handle mem(H5Screate_simple(rank, count.data(), nullptr), H5Sclose);
+  if (H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, offset.data(), nullptr, count.data(), nullptr) < 0 ||
+      H5Dwrite(dataset, mem_type, mem.get(), space.get(), H5P_DEFAULT, data) < 0)
+    throw InputError(fmt::format("{}: cannot write frames {}..{} (disk full?)", where, start + 1, start + rows));
+}
+
+void write_string_attr(hid_t object, const char* name, const std::string& value, const std::string& where) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* p = value.c_str();
+  if (!attr.valid() || H5Awrite(attr.get(), type.get(), &p) < 0)
+    throw InputError(fmt::format("{}: cannot write the attribute `{}` (disk full?)", where, name));
+}
+
+/// A string-array attribute (at least one value: HDF5 has no empty simple dataspace).
+void write_strings_attr(hid_t object, const char* name, const std::vector<std::string>& values,
+                        const std::string& where) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  Handle space(n > 0 ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_NULL), H5Sclose);
+  Handle attr(H5Acreate2(object, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  std::vector<const char*> ptrs;
+  for (const std::string& v : values) ptrs.push_back(v.c_str());
+  if (!attr.valid() || (n > 0 && H5Awrite(attr.get(), type.get(), ptrs.data()) < 0))
+    throw InputError(fmt::format("{}: cannot write the attribute `{}` (disk full?)", where, name));
+}
+
+/// A 1-D dataset of variable-length UTF-8 strings (zero rows allowed, unlike an attribute).
+void write_strings_dataset(hid_t file, const char* name, const std::vector<std::string>& values,
+                           const std::string& where) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t n = values.size(), max = H5S_UNLIMITED, chunk = 256;
+  Handle space(H5Screate_simple(1, &n, &max), H5Sclose);
+  Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(props.get(), 1, &chunk);
+  H5Pset_obj_track_times(props.get(), false);
+  Handle d(H5Dcreate2(file, name, type.get(), space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT), H5Dclose);
+  std::vector<const char*> ptrs;
+  for (const std::string& v : values) ptrs.push_back(v.c_str());
+  if (!d.valid() || (n > 0 && H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0))
+    throw InputError(fmt::format("{}: cannot write the dataset {} (disk full?)", where, name));
+  write_string_attr(d.get(), "columns", "time,channel,event,statistic,cause (docs/faults.md)", where);
+}
+
+void write_int_attr(hid_t object, const char* name, long long value, const std::string& where) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(object, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.valid() || H5Awrite(attr.get(), H5T_NATIVE_LLONG, &value) < 0)
+    throw InputError(fmt::format("{}: cannot write the attribute `{}` (disk full?)", where, name));
+}
+
+}  // namespace
+
+struct ShapeHdf5Writer::Impl {
+  fs::path path, temp;
+  std::vector<double> points;
+  bool with_u = false, with_excluded = false, committed = false;
+  ShapeHdf5Metadata meta;
+  std::vector<std::string> fault_rows;
+  Handle file, time, v, w, phi, u, status, excluded, bad;
+  hsize_t block = 0, written = 0, buffered = 0;
+  std::vector<double> btime, bv, bw, bphi, bu;
+  std::vector<std::uint8_t> bstatus;
+  std::vector<std::int32_t> bexcluded, bbad;
+  long long flagged = 0;
+
+  std::string where() const { return path.string(); }
+
+  void flush() {
+    if (buffered == 0) return;
+    const hsize_t P = points.size();
+    const std::string at = where();
+    append_rows(time.get(), H5T_NATIVE_DOUBLE, written, buffered, 0, btime.data(), at);
+    append_rows(v.get(), H5T_NATIVE_DOUBLE, written, buffered, P, bv.data(), at);
+    append_rows(w.get(), H5T_NATIVE_DOUBLE, written, buffered, P, bw.data(), at);
+    append_rows(phi.get(), H5T_NATIVE_DOUBLE, written, buffered, P, bphi.data(), at);
+    if (with_u) append_rows(u.get(), H5T_NATIVE_DOUBLE, written, buffered, P, bu.data(), at);
+    append_rows(status.get(), H5T_NATIVE_UINT8, written, buffered, 0, bstatus.data(), at);
+    append_rows(excluded.get(), H5T_NATIVE_INT32, written, buffered, 0, bexcluded.data(), at);
+    append_rows(bad.get(), H5T_NATIVE_INT32, written, buffered, 0, bbad.data(), at);
+    written += buffered;
+    buffered = 0;
+  }
+
+  void discard() noexcept {
+    time.reset(), v.reset(), w.reset(), phi.reset(), u.reset(), status.reset(), excluded.reset(), bad.reset();
+    file.reset();
+    std::error_code ec;
+    if (!temp.empty()) fs::remove(temp, ec);
+  }
+};
+
+ShapeHdf5Writer::ShapeHdf5Writer(const fs::path& path, std::vector<double> points, bool with_u, bool with_excluded,
+                                 ShapeHdf5Metadata metadata, int block_frames)
+    : impl_(std::make_unique<Impl>()) {
+  quiet();
+  Impl& m = *impl_;
+  m.path = path;
+  m.points = std::move(points);
+  m.with_u = with_u;
+  m.with_excluded = with_excluded;
+  m.meta = std::move(metadata);
+  m.block = static_cast<hsize_t>(std::max(1, block_frames));
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(fmt::format("{}: cannot create the shape file: directory {} does not exist", path.string(),
+                                 dir.string()));
+  m.temp = dir / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
+  m.file = Handle(H5Fcreate(m.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!m.file.valid())
+    throw InputError(fmt::format("{}: cannot create the shape file (temporary {})", path.string(), m.temp.string()));
+  try {
+    const hsize_t P = m.points.size();
+    const hsize_t chunk = std::min<hsize_t>(m.block, 4096);
+    m.time = create_extendible(m.file.get(), "/time", H5T_IEEE_F64LE, 0, chunk, m.where());
+    m.v = create_extendible(m.file.get(), "/v", H5T_IEEE_F64LE, P, chunk, m.where());
+    m.w = create_extendible(m.file.get(), "/w", H5T_IEEE_F64LE, P, chunk, m.where());
+    m.phi = create_extendible(m.file.get(), "/phi", H5T_IEEE_F64LE, P, chunk, m.where());
+    if (with_u) m.u = create_extendible(m.file.get(), "/u", H5T_IEEE_F64LE, P, chunk, m.where());
+    m.status = create_extendible(m.file.get(), "/status", H5T_STD_U8LE, 0, chunk, m.where());
+    m.excluded = create_extendible(m.file.get(), "/excluded", H5T_STD_I32LE, 0, chunk, m.where());
+    m.bad = create_extendible(m.file.get(), "/bad_channel", H5T_STD_I32LE, 0, chunk, m.where());
+    write_string_attr(m.time.get(), "units", "s", m.where());
+    for (Handle* d : {&m.v, &m.w, &m.u})
+      if (d->valid()) write_string_attr(d->get(), "units", "m", m.where());
+    write_string_attr(m.phi.get(), "units", "rad", m.where());
+    write_string_attr(m.status.get(), "meaning",
+                      "0 ok, 1 non-finite input, 2 wrong size, 3 implausible input (SolveStatus)", m.where());
+    write_string_attr(m.excluded.get(), "meaning", "channels left out of the frame", m.where());
+    write_string_attr(m.bad.get(), "meaning",
+                      "index into the root attribute `channels` of the first failed reading, -1 for none", m.where());
+    // /xi: fixed size
+    const hsize_t n = P;
+    Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(props.get(), false);
+    Handle xi(H5Dcreate2(m.file.get(), "/xi", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT),
+              H5Dclose);
+    if (!xi.valid() || (P > 0 && H5Dwrite(xi.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.points.data()) < 0))
+      throw InputError(fmt::format("{}: cannot write /xi", m.where()));
+    write_string_attr(xi.get(), "units", "m", m.where());
+  } catch (...) {
+    m.discard();
+    throw;
+  }
+  m.btime.resize(m.block);
+  m.bv.resize(m.block * m.points.size());
+  m.bw.resize(m.bv.size());
+  m.bphi.resize(m.bv.size());
+  if (with_u) m.bu.resize(m.bv.size());
+  m.bstatus.resize(m.block);
+  m.bexcluded.resize(m.block);
+  m.bbad.resize(m.block);
+}
+
+ShapeHdf5Writer::ShapeHdf5Writer(ShapeHdf5Writer&&) noexcept = default;
+ShapeHdf5Writer& ShapeHdf5Writer::operator=(ShapeHdf5Writer&&) noexcept = default;
+ShapeHdf5Writer::~ShapeHdf5Writer() {
+  if (impl_ && !impl_->committed) impl_->discard();
+}
+
+void ShapeHdf5Writer::write(double time, const Shape& shape, SolveStatus status, int excluded, int bad_channel) {
+  Impl& m = *impl_;
+  const auto P = static_cast<Eigen::Index>(m.points.size());
+  if (shape.v.size() != P || shape.w.size() != P || shape.phi.size() != P || (m.with_u && shape.u.size() != P))
+    throw std::invalid_argument("ShapeHdf5Writer::write: the shape's sizes do not match the points");
+  const hsize_t r = m.buffered;
+  m.btime[r] = time;
+  for (Eigen::Index p = 0; p < P; ++p) {
+    const std::size_t k = r * m.points.size() + static_cast<std::size_t>(p);
+    m.bv[k] = shape.v[p];
+    m.bw[k] = shape.w[p];
+    m.bphi[k] = shape.phi[p];
+    if (m.with_u) m.bu[k] = shape.u[p];
+  }
+  m.bstatus[r] = static_cast<std::uint8_t>(status);
+  m.flagged += status != SolveStatus::ok || bad_channel >= 0;
+  m.bexcluded[r] = excluded;
+  m.bbad[r] = bad_channel;
+  if (++m.buffered == m.block) m.flush();
+}
+
+void ShapeHdf5Writer::add_fault_event_row(std::string row) { impl_->fault_rows.push_back(std::move(row)); }
+
+void ShapeHdf5Writer::commit() {
+  Impl& m = *impl_;
+  if (m.committed) throw InputError(fmt::format("{}: the shape file was already committed", m.where()));
+  try {
+    m.flush();
+    const hid_t root = m.file.get();
+    const std::string at = m.where();
+    write_string_attr(root, "format", "beamsense-shapes-1", at);
+    write_string_attr(root, "config", m.meta.config_text, at);
+    write_string_attr(root, "config_path", m.meta.config_path, at);
+    write_string_attr(root, "strains_path", m.meta.strains_path, at);
+    write_string_attr(root, "kinematics", m.meta.kinematics, at);
+    write_string_attr(root, "tare", m.meta.tare, at);
+    write_string_attr(root, "faults", m.meta.faults, at);
+    if (m.with_excluded) write_strings_dataset(root, "/fault_events", m.fault_rows, at);
+    write_int_attr(root, "frames", static_cast<long long>(m.written), at);
+    write_int_attr(root, "flagged", m.flagged, at);
+    write_strings_attr(root, "channels", m.meta.channels, at);
+    for (Handle* d : {&m.time, &m.v, &m.w, &m.phi, &m.u, &m.status, &m.excluded, &m.bad}) d->reset();
+    if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0)
+      throw InputError(fmt::format("{}: cannot flush the shape file (disk full?)", m.where()));
+    m.file.reset();
+    std::error_code ec;
+    fs::rename(m.temp, m.path, ec);
+    if (ec) throw InputError(fmt::format("{}: cannot rename the temporary into place: {}", m.where(), ec.message()));
+    m.committed = true;
+  } catch (...) {
+    m.discard();
+    throw;
+  }
+}
+
+}  // namespace beamsense
