@@ -89,6 +89,7 @@ PYBIND11_MODULE(_beamsense, m) {
   init_model(m);
   init_simulate(m);
   init_csv(m);
+  init_hdf5(m);
   init_uncertainty(m);
   init_study(m);
   init_faults(m);

@@ -174,3 +174,20 @@ def test_memory_stays_flat_with_the_file_size(tmp_path, cli):
         with h5py.File(tmp_path / f"out{frames}.h5", "r") as f:
             assert f["w"].shape == (frames, 6) and np.isfinite(f["w"][-1]).all()
     assert rss[500_000] - rss[50_000] < 16 * 1024, rss
+
+
+def test_python_reader_reads_time_chunks_and_refuses_bad_ranges(strains):
+    import beamsense
+
+    d, header, data = strains
+    names = header[1:]
+    t, v = beamsense.read_strain_h5(d / "in.h5", names, 1500, 300)
+    np.testing.assert_array_equal(t, data[1500:1800, 0])
+    np.testing.assert_array_equal(v, data[1500:1800, 1:])
+    t, v = beamsense.read_strain_h5(d / "in.h5", names)
+    assert v.shape == (2000, len(names))
+    with pytest.raises(beamsense.InputError, match=r"in\.h5: frames 1900 \+ 200 are outside the file's 2000"):
+        beamsense.read_strain_h5(d / "in.h5", names, 1900, 200)
+    with pytest.raises(beamsense.InputError, match="lacks 1 channel of the config: nope"):
+        beamsense.read_strain_h5(d / "in.h5", names + ["nope"])
+    assert beamsense.is_hdf5_path("x.H5") and not beamsense.is_hdf5_path("x.csv")

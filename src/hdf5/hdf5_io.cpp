@@ -328,6 +328,16 @@ bool StrainHdf5Reader::next(double& time, Eigen::Ref<Eigen::VectorXd> values) {
   return true;
 }
 
+void StrainHdf5Reader::seek(std::int64_t frame) {
+  Impl& m = *impl_;
+  if (frame < 0 || static_cast<hsize_t>(frame) > m.frames)
+    throw InputError(fmt::format("{}: frame {} is outside 0 .. {}", m.src, frame, m.frames));
+  m.block_start = static_cast<hsize_t>(frame);  // read_block starts here: block_size is 0
+  m.block_size = 0;
+  m.next_in_block = 0;
+  m.returned = frame;
+}
+
 int StrainHdf5Reader::channel_count() const { return static_cast<int>(impl_->channels.size()); }
 std::int64_t StrainHdf5Reader::frame_count() const { return static_cast<std::int64_t>(impl_->frames); }
 std::int64_t StrainHdf5Reader::row() const { return impl_->returned; }

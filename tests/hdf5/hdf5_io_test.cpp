@@ -111,6 +111,25 @@ TEST(StrainHdf5Reader, MatrixLayoutIsReadByNameInAnyColumnOrderAndAcrossBlocks) 
   fs::remove_all(dir);
 }
 
+TEST(StrainHdf5Reader, SeekStartsATimeChunkAtItsFrame) {
+  const fs::path dir = temp_dir(), p = dir / "m.h5";
+  matrix_file(p, 50);
+  StrainHdf5Reader r(p, kChannels, StrainHdf5Options{8});
+  Eigen::VectorXd v(3);
+  double t;
+  ASSERT_TRUE(r.next(t, v));  // a block is buffered: seek must drop it
+  r.seek(37);
+  ASSERT_TRUE(r.next(t, v));
+  EXPECT_DOUBLE_EQ(t, 0.37);
+  EXPECT_DOUBLE_EQ(v[2], 38 * 3e-6);
+  EXPECT_EQ(r.row(), 38);
+  r.seek(50);
+  EXPECT_FALSE(r.next(t, v));
+  EXPECT_THROW(r.seek(51), InputError);
+  EXPECT_THROW(r.seek(-1), InputError);
+  fs::remove_all(dir);
+}
+
 TEST(StrainHdf5Reader, PerChannelDatasetsWithUnitsAndIntegerData) {
   const fs::path dir = temp_dir(), p = dir / "c.h5";
   {

@@ -60,6 +60,10 @@ class StrainHdf5Reader {
   /// std::invalid_argument for a wrong values size.
   bool next(double& time, Eigen::Ref<Eigen::VectorXd> values);
 
+  /// Positions the reader so that next() returns frame `frame` (0-based; frame_count() for the
+  /// end): a time chunk of a long log. @throws InputError outside 0 .. frame_count()
+  void seek(std::int64_t frame);
+
   int channel_count() const;
   std::int64_t frame_count() const;
   /// 1-based index of the last frame returned (0 before the first): the "row" of messages.

@@ -1,0 +1,197 @@
+"""Fleet-scale reconstruction on a Dask `distributed` cluster (docs/fleet.md).
+
+    python3 -m beamsense.fleet --config C.yaml --out DIR [--scheduler ADDR] [--chunk-frames N]
+                               [--retries R] [--workers W] INPUTS...
+
+Every input (a strain CSV or an HDF5 strain file) becomes DIR/<input name>, a shape file of
+the same format with the bytes `beamsense reconstruct --config C.yaml --strains INPUT --out
+DIR/<input name>` writes. Each task runs Model.reconstruct_batch, which releases the GIL, so a
+worker's threads solve in parallel. With --chunk-frames an HDF5 input is split into time chunks
+of that many frames, solved as separate tasks and joined in frame order. A task that raises is
+retried (--retries, default 2); an input that still fails is named on stderr with its error,
+the others are written all the same, and the exit status is 1. Without --scheduler a
+LocalCluster of --workers processes (default: the CPU count) runs on this machine.
+"""
+import argparse
+import os
+import shutil
+import sys
+
+import beamsense
+
+_MODELS = {}
+
+
+def _model(config_path, kinematics):
+    """One Model per worker process and config (building it is the expensive part)."""
+    key = (config_path, kinematics)
+    if key not in _MODELS:
+        _MODELS[key] = beamsense.Model.from_config(config_path, kinematics=kinematics)
+    return _MODELS[key]
+
+
+def _kinematics_name(model):
+    return model.options.kinematics
+
+
+def _read(model, path, start=0, count=-1):
+    if beamsense.is_hdf5_path(path):
+        return beamsense.read_strain_h5(path, model.channel_names, start, count)
+    if start != 0 or count != -1:
+        raise beamsense.InputError(f"{path}: time chunks need an HDF5 input (a CSV is read whole)")
+    return beamsense.read_strain_csv(path, model.channel_names)
+
+
+def _write(model, config_path, strains_path, out, result):
+    exact = _kinematics_name(model) == "exact"
+    if beamsense.is_hdf5_path(out):
+        writer = beamsense.ShapeH5Writer(out, list(model.points), exact, config_path, strains_path,
+                                         "exact" if exact else "small-slope", model.channel_names)
+        writer.write(result["time"], result["v"], result["w"], result["phi"], result["u"] if exact else None,
+                     result["status"], result["excluded"], result["bad_channel"])
+        writer.commit()
+    else:
+        beamsense.write_shape_csv(out, result["time"], model.points, result["v"], result["w"], result["phi"],
+                                  result["u"] if exact else None)
+
+
+def reconstruct_file(config_path, strains_path, out, kinematics=None):
+    """One task: the whole input into `out`. Returns (frames, flagged)."""
+    model = _model(config_path, kinematics)
+    time, values = _read(model, strains_path)
+    result = model.reconstruct_batch(values, time)
+    _write(model, config_path, strains_path, out, result)
+    return len(time), int(result["n_flagged"])
+
+
+def reconstruct_chunk(config_path, strains_path, start, count, kinematics=None):
+    """One time chunk of an HDF5 input; returns the batch result (joined by join_chunks)."""
+    model = _model(config_path, kinematics)
+    time, values = _read(model, strains_path, start, count)
+    result = model.reconstruct_batch(values, time)
+    return {k: result[k] for k in ("time", "v", "w", "phi", "u", "status", "excluded", "bad_channel", "n_flagged")}
+
+
+def join_chunks(config_path, strains_path, out, chunks, kinematics=None):
+    """Writes the chunks' results in frame order into `out`, as one run over the file writes it."""
+    import numpy as np
+
+    model = _model(config_path, kinematics)
+    exact = _kinematics_name(model) == "exact"
+    if beamsense.is_hdf5_path(out):
+        # The writer flushes every 4096 frames whatever the batches: the same bytes as one run.
+        writer = beamsense.ShapeH5Writer(out, list(model.points), exact, config_path, strains_path,
+                                         "exact" if exact else "small-slope", model.channel_names)
+        for r in chunks:
+            writer.write(r["time"], r["v"], r["w"], r["phi"], r["u"] if exact else None, r["status"],
+                         r["excluded"], r["bad_channel"])
+        writer.commit()
+    else:
+        joined = {k: np.concatenate([r[k] for r in chunks]) for k in ("time", "v", "w", "phi", "u")}
+        beamsense.write_shape_csv(out, joined["time"], model.points, joined["v"], joined["w"], joined["phi"],
+                                  joined["u"] if exact else None)
+    return sum(len(r["time"]) for r in chunks), sum(int(r["n_flagged"]) for r in chunks)
+
+
+def _frame_count(path):
+    import h5py  # only for the chunk plan; the frames are read by beamsense's own reader
+
+    with h5py.File(path, "r") as f:
+        return int(f["time"].shape[0])
+
+
+def output_path(out_dir, strains_path):
+    """DIR/<input file name>: one output per input, named after it."""
+    return os.path.join(out_dir, os.path.basename(strains_path))
+
+
+def reconstruct_many(client, config_path, inputs, out_dir, chunk_frames=0, retries=2, kinematics=None,
+                     progress=True, _task=None):
+    """Submits every input to `client` (a dask.distributed Client); waits; returns
+    {input: (frames, flagged)} for those written and {input: error text} for those that failed.
+    `_task` replaces reconstruct_file (tests)."""
+    from dask.distributed import as_completed
+    from dask.distributed import progress as show_progress
+
+    names = [os.path.basename(p) for p in inputs]
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:
+        raise beamsense.InputError(f"inputs with the same file name would write the same output: {', '.join(dupes)}")
+    os.makedirs(out_dir, exist_ok=True)
+    task = _task or reconstruct_file
+    futures = {}
+    for path in inputs:
+        out = output_path(out_dir, path)
+        if chunk_frames and beamsense.is_hdf5_path(path):
+            n = _frame_count(path)
+            parts = [client.submit(reconstruct_chunk, config_path, path, s, min(chunk_frames, n - s), kinematics,
+                                   retries=retries, key=f"chunk-{s}-{path}") for s in range(0, n, chunk_frames)]
+            fut = client.submit(join_chunks, config_path, path, out, parts, kinematics, retries=retries,
+                                key=f"join-{path}")
+        else:
+            fut = client.submit(task, config_path, path, out, kinematics, retries=retries, key=f"reconstruct-{path}")
+        futures[fut] = path
+    if progress:
+        show_progress(list(futures))
+        print(file=sys.stderr)
+    done, failed = {}, {}
+    for fut in as_completed(list(futures)):
+        path = futures[fut]
+        if fut.status == "error":
+            failed[path] = f"{type(fut.exception()).__name__}: {fut.exception()}"
+        else:
+            done[path] = fut.result()
+    return done, failed
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python3 -m beamsense.fleet", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", required=True, help="YAML configuration (docs/config.md)")
+    parser.add_argument("--out", required=True, help="output directory: one shape file per input, named after it")
+    parser.add_argument("--scheduler", help="address of a running dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                                            "(default: a LocalCluster on this machine)")
+    parser.add_argument("--workers", type=int, default=0, help="LocalCluster worker processes (default: CPU count)")
+    parser.add_argument("--chunk-frames", type=int, default=0,
+                        help="split HDF5 inputs into time chunks of this many frames (default: whole files)")
+    parser.add_argument("--retries", type=int, default=2, help="retries of a task that raises (default 2)")
+    parser.add_argument("--kinematics", choices=["small-slope", "exact"], help="default: the config's")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("inputs", nargs="+", help="strain CSV or HDF5 files")
+    a = parser.parse_args(argv)
+    if a.chunk_frames < 0 or a.retries < 0 or a.workers < 0:
+        parser.error("--chunk-frames, --retries and --workers must be >= 0")
+    missing = [p for p in a.inputs if not os.path.isfile(p)]
+    if missing:
+        parser.error(f"no such input file: {', '.join(missing)}")
+    try:
+        beamsense.Model.from_config(a.config, kinematics=a.kinematics)  # config errors before any task
+    except (beamsense.ConfigError, beamsense.InputError, beamsense.ModelError) as e:
+        print(f"beamsense.fleet: error: {e}", file=sys.stderr)
+        return 2
+
+    from dask.distributed import Client, LocalCluster
+
+    if a.scheduler:
+        client, cluster = Client(a.scheduler), None
+    else:
+        cluster = LocalCluster(n_workers=a.workers or os.cpu_count() or 1, threads_per_worker=1,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        done, failed = reconstruct_many(client, a.config, a.inputs, a.out, a.chunk_frames, a.retries, a.kinematics,
+                                        not a.no_progress)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    for path, (frames, flagged) in sorted(done.items()):
+        print(f"beamsense.fleet: {path} -> {output_path(a.out, path)}: {frames} frames, {flagged} flagged",
+              file=sys.stderr)
+    for path, error in sorted(failed.items()):
+        print(f"beamsense.fleet: error: {path} failed after {a.retries} retr{'y' if a.retries == 1 else 'ies'}: "
+              f"{error}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
