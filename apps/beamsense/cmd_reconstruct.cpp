@@ -5,7 +5,9 @@
 // untouched). --faults runs the fault monitor (docs/faults.md) and writes its log.
 #include <cstddef>
 #include <cstdint>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -56,7 +58,7 @@ void setup(CLI::App& sub, ReconstructOptions& o) {
       sub, "--kinematics", o.kinematics, kKinematicsNames,
       "how curvatures map to the axis position: small-slope (the thesis, v = n_v r_v) or exact "
       "(curvatures integrated from the root, adds u); default: the config's");
-  sub.add_flag("--microstrain", o.microstrain, "the strain CSV is in microstrain (values are multiplied by 1e-6)");
+  sub.add_flag("--microstrain", o.microstrain, "the strain CSV is in microstrain (values are multiplied by 1e-6); an HDF5 file gives its unit in the attribute `units`");
   sub.add_flag("--faults", o.faults,
                "run the fault monitor (the config's `faults:` block, or its defaults; docs/faults.md): failed "
                "channels are detected, isolated and left out, and the shape CSV gains a column `excluded`");
@@ -67,10 +69,12 @@ void setup(CLI::App& sub, ReconstructOptions& o) {
 
 std::string fault_log_path(const ReconstructOptions& o) {
   if (!o.fault_log.empty()) return o.fault_log;
-  std::string stem = o.out;
-  for (const char* ext : {".csv", ".h5", ".hdf5"})
-    if (stem.size() > std::string_view(ext).size() && stem.ends_with(ext)) stem.resize(stem.size() - std::string_view(ext).size());
-  return stem + ".faults.csv";
+  // x.csv, x.h5 (any extension reconstruct writes, any case) -> x.faults.csv
+  std::filesystem::path out(o.out);
+  std::string ext = out.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".csv" || is_hdf5_path(out)) out.replace_extension();
+  return out.string() + ".faults.csv";
 }
 
 /// The shape CSV as a sink of solved frames.
@@ -79,6 +83,7 @@ struct CsvShapes {
   const std::vector<double>& points;
   void write(double, const Shape& shape, const SolveSummary& summary) { writer.write(shape, points, summary.excluded); }
   void fault(const FaultEvent&) {}
+  void set_flagged(std::int64_t) {}
   void commit() { writer.commit(); }
 };
 
@@ -96,6 +101,7 @@ struct Hdf5Shapes {
     while (!row.empty() && row.back() == '\n') row.pop_back();
     writer.add_fault_event_row(row);
   }
+  void set_flagged(std::int64_t frames) { writer.set_flagged(frames); }
   void commit() { writer.commit(); }
 };
 
@@ -143,6 +149,7 @@ int reconstruct_frames(const ReconstructOptions& o, const Config& config, const 
     }
     print_new_warnings(reader.warnings(), warnings_printed);
   }
+  shapes.set_flagged(flagged);
   shapes.commit();
   if (log) {
     log->commit();
@@ -161,6 +168,7 @@ int reconstruct_into(const ReconstructOptions& o, const Config& config, const Mo
     ShapeHdf5Metadata meta;
     std::ifstream in(o.config, std::ios::binary);  // read by load_config a moment ago
     meta.config_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in && !in.eof()) throw InputError(fmt::format("{}: cannot read the configuration again", o.config));
     meta.config_path = o.config;
     meta.strains_path = o.strains;
     meta.kinematics = exact ? "exact" : "small-slope";
@@ -202,7 +210,7 @@ int run(const ReconstructOptions& o) {
 void add_reconstruct(CLI::App& app, Runner& runner) {
   add_command<ReconstructOptions>(
       app, runner, "reconstruct",
-      "Reconstruct the shape (v, w, phi) of every frame of a strain CSV. Exit status 0 when every frame "
+      "Reconstruct the shape (v, w, phi) of every frame of a strain CSV or HDF5 file. Exit status 0 when every frame "
       "solved, 3 when some frames were flagged (non-finite readings: written as NaN, reported on stderr)",
       setup, run);
 }

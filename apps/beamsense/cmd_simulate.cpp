@@ -15,6 +15,7 @@
 #include <fmt/core.h>
 
 #include "beamsense/io/config.hpp"
+#include "beamsense/hdf5/hdf5_io.hpp"
 #include "beamsense/io/csv.hpp"
 #include "beamsense/core/error.hpp"
 #include "beamsense/simulate/simulation.hpp"
@@ -70,7 +71,9 @@ void setup(CLI::App& sub, SimulateOptions& o) {
           ->excludes(frames);
   sub.add_option("--dt", o.dt, "time step [s] of --history (e.g. 1e-3)")->check(CLI::PositiveNumber)->needs(history);
   sub.add_option("--strains", o.strains,
-                 "strain CSV to write: time [s] and every channel in canonical order (dimensionless strain)")
+                 "strains to write: a CSV (time [s] and every channel in canonical order, dimensionless strain) "
+                 "or, by the extension .h5/.hdf5, an HDF5 file (/time, /strains with attribute `channels`; "
+                 "docs/file-formats.md \"HDF5\")")
       ->required();
   sub.add_option("--truth", o.truth,
                  "shape CSV of the exact answer to write: time [s], xi [m], v [m], w [m], phi [rad] at the "
@@ -98,21 +101,36 @@ int run(const SimulateOptions& o) {
   }
   ConfigSimulation simulation(config, options, report_points(config, o.at, "--at"));
 
-  StrainCsvWriter strains(o.strains, simulation.channel_names());
+  // One interface for both formats: write(time, values) and commit().
+  std::optional<StrainCsvWriter> csv;
+  std::optional<StrainHdf5Writer> h5;
+  if (is_hdf5_path(o.strains))
+    h5.emplace(o.strains, simulation.channel_names());
+  else
+    csv.emplace(o.strains, simulation.channel_names());
+  const auto write_strains = [&](double time, const Eigen::VectorXd& values) {
+    if (h5)
+      h5->write(time, values);
+    else
+      csv->write(time, values);
+  };
   std::optional<ShapeCsvWriter> truth_out;
   if (!o.truth.empty()) truth_out.emplace(o.truth);
   Eigen::VectorXd frame(static_cast<Eigen::Index>(simulation.channel_names().size()));
   for (std::int64_t f = 0; f < simulation.frame_count(); ++f) {
     const double time = simulation.time(f);
     simulation.strains(f, frame);
-    strains.write(time, frame);
+    write_strains(time, frame);
     if (truth_out)
       for (std::size_t i = 0; i < simulation.points().size(); ++i) {
         const TruthPoint p = simulation.truth(f, i);
         truth_out->write(ShapeRow{time, p.xi, p.v, p.w, p.phi});
       }
   }
-  strains.commit();
+  if (h5)
+    h5->commit();
+  else
+    csv->commit();
   if (truth_out) truth_out->commit();
   return exit_ok;
 }

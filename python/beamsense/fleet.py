@@ -9,13 +9,14 @@ DIR/<input name>` writes. Each task runs Model.reconstruct_batch, which releases
 worker's threads solve in parallel. With --chunk-frames an HDF5 input is split into time chunks
 of that many frames, solved as separate tasks and joined in frame order. A task that raises is
 retried (--retries, default 2); an input that still fails is named on stderr with its error,
-the others are written all the same, and the exit status is 1. Without --scheduler a
+the others are written all the same, and the exit status is 1 (3 when every input was written
+but some frames were flagged, as reconstruct). Without --scheduler a
 LocalCluster of --workers processes (default: the CPU count) runs on this machine.
 """
 import argparse
 import os
-import shutil
 import sys
+import uuid
 
 import beamsense
 
@@ -94,10 +95,8 @@ def join_chunks(config_path, strains_path, out, chunks, kinematics=None):
 
 
 def _frame_count(path):
-    import h5py  # only for the chunk plan; the frames are read by beamsense's own reader
-
-    with h5py.File(path, "r") as f:
-        return int(f["time"].shape[0])
+    """Frames of an HDF5 strain file, from beamsense's reader (the chunk plan)."""
+    return int(beamsense.hdf5_frame_count(path))
 
 
 def output_path(out_dir, strains_path):
@@ -117,30 +116,41 @@ def reconstruct_many(client, config_path, inputs, out_dir, chunk_frames=0, retri
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
         raise beamsense.InputError(f"inputs with the same file name would write the same output: {', '.join(dupes)}")
+    for p in inputs:
+        if os.path.realpath(output_path(out_dir, p)) == os.path.realpath(p):
+            raise beamsense.InputError(f"{p}: its output would replace it: --out must not be the inputs' directory")
     os.makedirs(out_dir, exist_ok=True)
     task = _task or reconstruct_file
-    futures = {}
+    run = uuid.uuid4().hex[:12]  # keys of this run only: a shared scheduler must not reuse another run's results
+    futures, failed = {}, {}
     for path in inputs:
         out = output_path(out_dir, path)
         if chunk_frames and beamsense.is_hdf5_path(path):
-            n = _frame_count(path)
+            try:
+                n = _frame_count(path)
+            except Exception as e:  # an unreadable input fails alone, as a task would
+                failed[path] = f"{type(e).__name__}: {e}"
+                continue
             parts = [client.submit(reconstruct_chunk, config_path, path, s, min(chunk_frames, n - s), kinematics,
-                                   retries=retries, key=f"chunk-{s}-{path}") for s in range(0, n, chunk_frames)]
+                                   retries=retries, key=f"chunk-{s}-{path}-{run}") for s in range(0, n, chunk_frames)]
             fut = client.submit(join_chunks, config_path, path, out, parts, kinematics, retries=retries,
-                                key=f"join-{path}")
+                                key=f"join-{path}-{run}")
         else:
-            fut = client.submit(task, config_path, path, out, kinematics, retries=retries, key=f"reconstruct-{path}")
+            fut = client.submit(task, config_path, path, out, kinematics, retries=retries,
+                                key=f"reconstruct-{path}-{run}")
         futures[fut] = path
-    if progress:
-        show_progress(list(futures))
-        print(file=sys.stderr)
-    done, failed = {}, {}
+    if progress and futures:
+        show_progress(list(futures), notebook=False)  # a text bar on stdout; the reports go to stderr
+        print()
+    done = {}
     for fut in as_completed(list(futures)):
         path = futures[fut]
-        if fut.status == "error":
+        if fut.status == "finished":
+            done[path] = fut.result()
+        elif fut.status == "error":
             failed[path] = f"{type(fut.exception()).__name__}: {fut.exception()}"
         else:
-            done[path] = fut.result()
+            failed[path] = f"task {fut.status}"
     return done, failed
 
 
@@ -168,6 +178,8 @@ def main(argv=None):
     except (beamsense.ConfigError, beamsense.InputError, beamsense.ModelError) as e:
         print(f"beamsense.fleet: error: {e}", file=sys.stderr)
         return 2
+    a.config = os.path.abspath(a.config) if a.scheduler else a.config  # remote workers see absolute paths
+    a.inputs = [os.path.abspath(p) for p in a.inputs] if a.scheduler else a.inputs
 
     from dask.distributed import Client, LocalCluster
 
@@ -178,8 +190,12 @@ def main(argv=None):
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        done, failed = reconstruct_many(client, a.config, a.inputs, a.out, a.chunk_frames, a.retries, a.kinematics,
-                                        not a.no_progress)
+        out = os.path.abspath(a.out) if a.scheduler else a.out
+        done, failed = reconstruct_many(client, a.config, a.inputs, out, a.chunk_frames, a.retries, a.kinematics,
+                                        not a.no_progress and sys.stdout.isatty())
+    except beamsense.InputError as e:
+        print(f"beamsense.fleet: error: {e}", file=sys.stderr)
+        return 2
     finally:
         client.close()
         if cluster is not None:
@@ -190,7 +206,10 @@ def main(argv=None):
     for path, error in sorted(failed.items()):
         print(f"beamsense.fleet: error: {path} failed after {a.retries} retr{'y' if a.retries == 1 else 'ies'}: "
               f"{error}", file=sys.stderr)
-    return 1 if failed else 0
+    # reconstruct's codes: 1 here for failed inputs, 3 when frames were flagged (NaN or left-out readings)
+    if failed:
+        return 1
+    return 3 if any(flagged for _, flagged in done.values()) else 0
 
 
 if __name__ == "__main__":

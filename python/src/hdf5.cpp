@@ -28,7 +28,7 @@ py::tuple read_h5(const std::filesystem::path& path, std::vector<std::string> ch
   StrainHdf5Reader reader(path, std::move(channels));
   const std::int64_t total = reader.frame_count();
   if (count < 0) count = total - start;
-  if (start < 0 || start > total || count < 0 || start + count > total)
+  if (start < 0 || start > total || count < 0 || count > total - start)
     throw InputError(path.string() + ": frames " + std::to_string(start) + " + " + std::to_string(count) +
                      " are outside the file's " + std::to_string(total));
   reader.seek(start);
@@ -111,6 +111,13 @@ class PyShapeWriter {
 void init_hdf5(py::module_& m) {
   m.def("is_hdf5_path", [](const std::filesystem::path& p) { return is_hdf5_path(p); }, py::arg("path"),
         "True for a .h5, .hdf5 or .he5 path (any case): the extension by which reconstruct picks HDF5.");
+  m.def(
+      "hdf5_frame_count",
+      [](const std::filesystem::path& path) {
+        // No channels wanted: opens the file, checks /time and the layout, reads no frame.
+        return StrainHdf5Reader(path, {}).frame_count();
+      },
+      py::arg("path"), "Frames (the length of /time) of an HDF5 strain file. Raises InputError naming the file.");
   m.def("read_strain_h5", &read_h5, py::arg("path"), py::arg("channels"), py::arg("start") = 0,
         py::arg("count") = -1,
         "Reads frames start .. start + count (count -1: to the end) of an HDF5 strain file (/time and "

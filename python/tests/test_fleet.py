@@ -79,6 +79,14 @@ def test_a_failing_input_is_named_and_the_others_are_written(logs, cli):
         name = os.path.basename(p)
         assert (d / "partial" / name).read_bytes() == (d / "ref2" / name).read_bytes()
     assert not (d / "partial" / "broken.h5").exists()
+    # the same with time chunks: the chunk plan reads the file first, and fails for it alone
+    r = run_fleet(d, "--out", d / "partial_chunks", "--chunk-frames", 1000, str(bad), inputs[2])
+    assert r.returncode == 1, r.stderr
+    assert f"error: {bad} failed after 2 retries: InputError: {bad}: not an HDF5 file" in r.stderr
+    assert (d / "partial_chunks" / "c.h5").read_bytes() == (d / "ref2" / "c.h5").read_bytes()
+    # an output that would replace its input is refused before any task
+    r = run_fleet(d, "--out", d, inputs[0])
+    assert r.returncode == 2 and "would replace it" in r.stderr
     # bad input before any task: a clear error, exit 2 (config) or argparse's 2 (missing file)
     r = subprocess.run([sys.executable, "-m", "beamsense.fleet", "--config", str(d / "nope.yaml"), "--out",
                         str(d / "x"), inputs[0]], capture_output=True, text=True)

@@ -191,3 +191,22 @@ def test_python_reader_reads_time_chunks_and_refuses_bad_ranges(strains):
     with pytest.raises(beamsense.InputError, match="lacks 1 channel of the config: nope"):
         beamsense.read_strain_h5(d / "in.h5", names + ["nope"])
     assert beamsense.is_hdf5_path("x.H5") and not beamsense.is_hdf5_path("x.csv")
+
+
+def test_simulate_writes_hdf5_strains_that_h5py_and_reconstruct_read(tmp_path, cli):
+    args = ["simulate", "--config", EXAMPLE, "--load", "Fy=-10000,Fz=-10000,Mt=1000", "--frames", 5000,
+            "--noise", 0.01]
+    cli(*args, "--strains", tmp_path / "s.csv")
+    cli(*args, "--strains", tmp_path / "s.h5")
+    header, data = read_csv(tmp_path / "s.csv")
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        assert list(f["strains"].attrs["channels"]) == header[1:]
+        assert f["strains"].attrs["units"] == "strain" and f.attrs["format"] == "beamsense-strains-1"
+        assert f["strains"].shape == (5000, len(header) - 1)
+        np.testing.assert_array_equal(f["time"][...], data[:, 0])
+        np.testing.assert_array_equal(f["strains"][...], data[:, 1:])
+    cli("reconstruct", "--config", EXAMPLE, "--strains", tmp_path / "s.h5", "--out", tmp_path / "a.csv")
+    cli("reconstruct", "--config", EXAMPLE, "--strains", tmp_path / "s.csv", "--out", tmp_path / "b.csv")
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+    r = cli("simulate", "--config", EXAMPLE, "--load", "Fz=-1", "--strains", tmp_path / "no" / "s.h5", check=False)
+    assert "directory" in cli_error(r) and "s.h5" in cli_error(r)

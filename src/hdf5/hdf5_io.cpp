@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -24,10 +25,12 @@ namespace {
 
 // HDF5 prints its own error stack to stderr by default; every failure here is reported as an
 // InputError that names the file and the object instead.
-struct QuietErrors {
-  QuietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-};
-void quiet() { static const QuietErrors once; }
+// Debian's libhdf5 is thread-safe, where this setting is per thread: set it on every thread
+// that calls into the library (constructors, block reads and writes).
+void quiet() {
+  thread_local const bool done = (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
+  (void)done;
+}
 
 /// An HDF5 identifier closed by its own close function (file, dataset, space, type, attribute).
 class Handle {
@@ -53,6 +56,8 @@ class Handle {
   }
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
+  /// Gives up the identifier without closing it.
+  hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -121,6 +126,7 @@ std::optional<std::vector<std::string>> read_strings(hid_t object, const char* n
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), size);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);  // a full-width name keeps its last character
     if (n > 0 && H5Aread(attr.get(), mem.get(), buffer.data()) < 0)
       throw InputError(fmt::format("{}: attribute `{}` cannot be read", where, name));
     for (hssize_t i = 0; i < n; ++i) {
@@ -173,6 +179,7 @@ struct StrainHdf5Reader::Impl {
   std::string at(const std::string& object) const { return fmt::format("{}:{}", path, object); }
 
   void read_block() {
+    quiet();
     block_start += block_size;
     block_size = std::min<hsize_t>(static_cast<hsize_t>(block), frames - block_start);
     next_in_block = 0;
@@ -273,6 +280,9 @@ StrainHdf5Reader::StrainHdf5Reader(const fs::path& path, std::vector<std::string
       m.warnings.push_back(fmt::format("{}: {} column{} not used by the config (e.g. '{}')", m.src, index.size(),
                                        index.size() == 1 ? "" : "s", index.begin()->first));
     m.scale.assign(m.channels.size(), unit_scale(m.matrix.get(), m.src));
+    // A block holds every column of the file: keep it within 64 MB however wide /strains is.
+    const hsize_t budget = hsize_t{64} << 20, row_bytes = std::max<hsize_t>(m.file_columns, 1) * sizeof(double);
+    m.block = static_cast<int>(std::clamp<hsize_t>(budget / row_bytes, 1, static_cast<hsize_t>(m.block)));
   } else {
     // One dataset per channel, at the root or in /channels.
     m.src = m.path;
@@ -427,6 +437,34 @@ void write_int_attr(hid_t object, const char* name, long long value, const std::
     throw InputError(fmt::format("{}: cannot write the attribute `{}` (disk full?)", where, name));
 }
 
+/// Creates `temp`, a hidden temporary next to `path` (the same file system, so that the rename
+/// of commit is atomic). @throws InputError naming the target
+Handle create_temp(const fs::path& path, fs::path& temp, const char* what) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(fmt::format("{}: cannot create the {}: directory {} does not exist", path.string(), what,
+                                 dir.string()));
+  static std::atomic<unsigned> serial{0};  // two writers to one target in one process
+  temp = dir / fmt::format(".{}.tmp-{}-{}", path.filename().string(), ::getpid(), serial++);
+  Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.valid())
+    throw InputError(fmt::format("{}: cannot create the {} (temporary {})", path.string(), what, temp.string()));
+  return file;
+}
+
+/// Flushes and closes `file` (its datasets closed by the caller) and renames `temp` to `path`.
+/// @throws InputError
+void rename_into_place(Handle& file, const fs::path& temp, const fs::path& path) {
+  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0)
+    throw InputError(fmt::format("{}: cannot flush the file (disk full?)", path.string()));
+  const hid_t id = file.release();  // closed here, where its result is checked
+  if (H5Fclose(id) < 0) throw InputError(fmt::format("{}: cannot close the file (disk full?)", path.string()));
+  std::error_code ec;
+  fs::rename(temp, path, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot rename the temporary into place: {}", path.string(), ec.message()));
+}
+
 }  // namespace
 
 struct ShapeHdf5Writer::Impl {
@@ -446,6 +484,7 @@ struct ShapeHdf5Writer::Impl {
 
   void flush() {
     if (buffered == 0) return;
+    quiet();
     const hsize_t P = points.size();
     const std::string at = where();
     append_rows(time.get(), H5T_NATIVE_DOUBLE, written, buffered, 0, btime.data(), at);
@@ -465,6 +504,11 @@ struct ShapeHdf5Writer::Impl {
     file.reset();
     std::error_code ec;
     if (!temp.empty()) fs::remove(temp, ec);
+    temp.clear();
+  }
+  // Also when a writer is moved onto this one or a constructor fails after the temporary exists.
+  ~Impl() {
+    if (!committed) discard();
   }
 };
 
@@ -479,15 +523,7 @@ ShapeHdf5Writer::ShapeHdf5Writer(const fs::path& path, std::vector<double> point
   m.with_excluded = with_excluded;
   m.meta = std::move(metadata);
   m.block = static_cast<hsize_t>(std::max(1, block_frames));
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InputError(fmt::format("{}: cannot create the shape file: directory {} does not exist", path.string(),
-                                 dir.string()));
-  m.temp = dir / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
-  m.file = Handle(H5Fcreate(m.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!m.file.valid())
-    throw InputError(fmt::format("{}: cannot create the shape file (temporary {})", path.string(), m.temp.string()));
+  m.file = create_temp(path, m.temp, "shape file");
   try {
     const hsize_t P = m.points.size();
     const hsize_t chunk = std::min<hsize_t>(m.block, 4096);
@@ -534,9 +570,7 @@ ShapeHdf5Writer::ShapeHdf5Writer(const fs::path& path, std::vector<double> point
 
 ShapeHdf5Writer::ShapeHdf5Writer(ShapeHdf5Writer&&) noexcept = default;
 ShapeHdf5Writer& ShapeHdf5Writer::operator=(ShapeHdf5Writer&&) noexcept = default;
-ShapeHdf5Writer::~ShapeHdf5Writer() {
-  if (impl_ && !impl_->committed) impl_->discard();
-}
+ShapeHdf5Writer::~ShapeHdf5Writer() = default;
 
 void ShapeHdf5Writer::write(double time, const Shape& shape, SolveStatus status, int excluded, int bad_channel) {
   Impl& m = *impl_;
@@ -561,6 +595,8 @@ void ShapeHdf5Writer::write(double time, const Shape& shape, SolveStatus status,
 
 void ShapeHdf5Writer::add_fault_event_row(std::string row) { impl_->fault_rows.push_back(std::move(row)); }
 
+void ShapeHdf5Writer::set_flagged(std::int64_t frames) { impl_->flagged = frames; }
+
 void ShapeHdf5Writer::commit() {
   Impl& m = *impl_;
   if (m.committed) throw InputError(fmt::format("{}: the shape file was already committed", m.where()));
@@ -580,12 +616,89 @@ void ShapeHdf5Writer::commit() {
     write_int_attr(root, "flagged", m.flagged, at);
     write_strings_attr(root, "channels", m.meta.channels, at);
     for (Handle* d : {&m.time, &m.v, &m.w, &m.phi, &m.u, &m.status, &m.excluded, &m.bad}) d->reset();
-    if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0)
-      throw InputError(fmt::format("{}: cannot flush the shape file (disk full?)", m.where()));
-    m.file.reset();
+    rename_into_place(m.file, m.temp, m.path);
+    m.committed = true;
+  } catch (...) {
+    m.discard();
+    throw;
+  }
+}
+
+// ---- strain writer -----------------------------------------------------------------------
+
+struct StrainHdf5Writer::Impl {
+  fs::path path, temp;
+  std::vector<std::string> channels;
+  Handle file, time, strains;
+  hsize_t block = 0, written = 0, buffered = 0;
+  std::vector<double> btime, bvalues;
+  bool committed = false;
+
+  void flush() {
+    if (buffered == 0) return;
+    quiet();
+    const std::string at = path.string();
+    append_rows(time.get(), H5T_NATIVE_DOUBLE, written, buffered, 0, btime.data(), at);
+    append_rows(strains.get(), H5T_NATIVE_DOUBLE, written, buffered, channels.size(), bvalues.data(), at);
+    written += buffered;
+    buffered = 0;
+  }
+  void discard() noexcept {
+    time.reset(), strains.reset(), file.reset();
     std::error_code ec;
-    fs::rename(m.temp, m.path, ec);
-    if (ec) throw InputError(fmt::format("{}: cannot rename the temporary into place: {}", m.where(), ec.message()));
+    if (!temp.empty()) fs::remove(temp, ec);
+    temp.clear();
+  }
+  ~Impl() {
+    if (!committed) discard();
+  }
+};
+
+StrainHdf5Writer::StrainHdf5Writer(const fs::path& path, std::vector<std::string> channels, int block_frames)
+    : impl_(std::make_unique<Impl>()) {
+  quiet();
+  Impl& m = *impl_;
+  m.path = path;
+  m.channels = std::move(channels);
+  m.block = static_cast<hsize_t>(std::max(1, block_frames));
+  m.file = create_temp(path, m.temp, "strain file");
+  try {
+    const std::string at = path.string();
+    const hsize_t chunk = std::min<hsize_t>(m.block, 4096);
+    m.time = create_extendible(m.file.get(), "/time", H5T_IEEE_F64LE, 0, chunk, at);
+    m.strains = create_extendible(m.file.get(), "/strains", H5T_IEEE_F64LE, m.channels.size(), chunk, at);
+    write_string_attr(m.time.get(), "units", "s", at);
+    write_string_attr(m.strains.get(), "units", "strain", at);
+    write_strings_attr(m.strains.get(), "channels", m.channels, at);
+    write_string_attr(m.file.get(), "format", "beamsense-strains-1", at);
+  } catch (...) {
+    m.discard();
+    throw;
+  }
+  m.btime.resize(m.block);
+  m.bvalues.resize(m.block * m.channels.size());
+}
+
+StrainHdf5Writer::StrainHdf5Writer(StrainHdf5Writer&&) noexcept = default;
+StrainHdf5Writer& StrainHdf5Writer::operator=(StrainHdf5Writer&&) noexcept = default;
+StrainHdf5Writer::~StrainHdf5Writer() = default;
+
+void StrainHdf5Writer::write(double time, const Eigen::Ref<const Eigen::VectorXd>& values) {
+  Impl& m = *impl_;
+  const auto C = static_cast<Eigen::Index>(m.channels.size());
+  if (values.size() != C) throw std::invalid_argument("StrainHdf5Writer::write: values has the wrong size");
+  m.btime[m.buffered] = time;
+  Eigen::Map<Eigen::VectorXd>(m.bvalues.data() + m.buffered * m.channels.size(), C) = values;
+  if (++m.buffered == m.block) m.flush();
+}
+
+void StrainHdf5Writer::commit() {
+  Impl& m = *impl_;
+  if (m.committed) throw InputError(fmt::format("{}: the strain file was already committed", m.path.string()));
+  try {
+    m.flush();
+    m.time.reset(), m.strains.reset();
+    rename_into_place(m.file, m.temp, m.path);
     m.committed = true;
   } catch (...) {
     m.discard();

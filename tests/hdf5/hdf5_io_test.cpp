@@ -111,6 +111,54 @@ TEST(StrainHdf5Reader, MatrixLayoutIsReadByNameInAnyColumnOrderAndAcrossBlocks) 
   fs::remove_all(dir);
 }
 
+// h5py's dtype "S" and many DAQ exports write fixed-length names null- or space-padded; a name
+// that fills the width must keep its last character.
+TEST(StrainHdf5Reader, FixedLengthNamesPaddedWithNullsOrSpacesAreReadWhole) {
+  const fs::path dir = temp_dir();
+  for (const H5T_str_t pad : {H5T_STR_NULLPAD, H5T_STR_SPACEPAD, H5T_STR_NULLTERM}) {
+    const fs::path p = dir / fmt::format("pad{}.h5", static_cast<int>(pad));
+    {
+      File f(p);
+      f.doubles("/time", {1}, {0});
+      const hid_t d = f.dataset("/strains", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{1, 2},
+                                std::vector<double>{1e-6, 2e-6}.data());
+      const hid_t type = H5Tcopy(H5T_C_S1);
+      H5Tset_size(type, 11);  // "s1_sg1_axial" is 12: names of 11 and 3 characters
+      H5Tset_strpad(type, pad);
+      const hsize_t n = 2;
+      const hid_t space = H5Screate_simple(1, &n, nullptr);
+      const hid_t a = H5Acreate2(d, "channels", type, space, H5P_DEFAULT, H5P_DEFAULT);
+      char buf[22];
+      std::fill(buf, buf + 22, pad == H5T_STR_SPACEPAD ? ' ' : '\0');
+      std::copy_n("s1_sg1_shea", 11, buf);
+      std::copy_n("abc", 3, buf + 11);
+      if (pad == H5T_STR_NULLTERM) buf[10] = '\0';  // null-terminated: 10 characters fit
+      H5Awrite(a, type, buf);
+      H5Aclose(a), H5Sclose(space), H5Tclose(type), H5Dclose(d);
+    }
+    const std::string first = pad == H5T_STR_NULLTERM ? "s1_sg1_she" : "s1_sg1_shea";
+    StrainHdf5Reader r(p, {"abc", first});
+    Eigen::VectorXd v(2);
+    double t;
+    ASSERT_TRUE(r.next(t, v)) << static_cast<int>(pad);
+    EXPECT_DOUBLE_EQ(v[0], 2e-6);
+    EXPECT_DOUBLE_EQ(v[1], 1e-6);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ShapeHdf5Writer, AWriterMovedOntoAnUncommittedOneLeavesNoTemporary) {
+  const fs::path dir = temp_dir();
+  {
+    ShapeHdf5Writer a(dir / "a.h5", {1.0}, false, false, ShapeHdf5Metadata{});
+    ShapeHdf5Writer b(dir / "b.h5", {1.0}, false, false, ShapeHdf5Metadata{});
+    a = std::move(b);  // a's temporary must go
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);
+  fs::remove_all(dir);
+}
+
 TEST(StrainHdf5Reader, SeekStartsATimeChunkAtItsFrame) {
   const fs::path dir = temp_dir(), p = dir / "m.h5";
   matrix_file(p, 50);

@@ -39,7 +39,8 @@ namespace beamsense {
 bool is_hdf5_path(const std::filesystem::path& path);
 
 struct StrainHdf5Options {
-  /// Frames read per block; memory is about block_frames x channels x 8 bytes.
+  /// Frames read per block; memory is about block_frames x columns x 8 bytes (the 2-D layout
+  /// reads every column of /strains: the block is cut to keep it within 64 MB).
   int block_frames = 65536;
 };
 
@@ -78,6 +79,26 @@ class StrainHdf5Reader {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Writes strain frames into an HDF5 file of the input layout above (/time, /strains with
+/// `channels` and `units` "strain"), buffered in blocks; commit() makes it appear (`simulate`).
+class StrainHdf5Writer {
+ public:
+  /// @throws InputError if the temporary cannot be created
+  StrainHdf5Writer(const std::filesystem::path& path, std::vector<std::string> channels, int block_frames = 4096);
+  StrainHdf5Writer(StrainHdf5Writer&&) noexcept;
+  StrainHdf5Writer& operator=(StrainHdf5Writer&&) noexcept;
+  /// Without commit(): the temporary is removed and the target left as it was.
+  ~StrainHdf5Writer();
+  /// @throws std::invalid_argument for a wrong size; InputError when writing a block fails
+  void write(double time, const Eigen::Ref<const Eigen::VectorXd>& values);
+  /// @throws InputError
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// What a shape file records besides the shapes (root attributes).
 struct ShapeHdf5Metadata {
   std::string config_text;   ///< the config file's text
@@ -107,6 +128,9 @@ class ShapeHdf5Writer {
   void write(double time, const Shape& shape, SolveStatus status, int excluded = 0, int bad_channel = -1);
   /// A fault event to record in /fault_events (a row of the fault log CSV, without its line end).
   void add_fault_event_row(std::string row);
+  /// The `flagged` attribute (default: frames with status != ok or a failed reading), for a
+  /// caller that counts otherwise (reconstruct --faults does not count what the monitor handles).
+  void set_flagged(std::int64_t frames);
   /// Writes the rest, the attributes, closes and renames. @throws InputError
   void commit();
 
