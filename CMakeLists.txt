@@ -46,7 +46,15 @@ endif()
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 # HDF5 (Debian libhdf5-dev, the serial C library): the hdf5 layer's strain and shape files.
-find_package(HDF5 REQUIRED COMPONENTS C)
+# Found and linked by name, like libyaml: CMake's FindHDF5 needs the C language enabled, which a
+# C++-only consumer of the installed package would then have to enable for find_dependency.
+find_path(BEAMSENSE_HDF5_INCLUDE hdf5.h PATH_SUFFIXES hdf5/serial)
+find_library(BEAMSENSE_LIBHDF5 NAMES hdf5_serial hdf5)
+if(NOT BEAMSENSE_HDF5_INCLUDE OR NOT BEAMSENSE_LIBHDF5)
+  message(FATAL_ERROR "libhdf5 not found (hdf5.h and libhdf5_serial.so): install Debian's libhdf5-dev")
+endif()
+get_filename_component(BEAMSENSE_HDF5_LINK_NAME ${BEAMSENSE_LIBHDF5} NAME_WE)
+string(REGEX REPLACE "^lib" "" BEAMSENSE_HDF5_LINK_NAME ${BEAMSENSE_HDF5_LINK_NAME})
 
 # ---- library: one target per layer ---------------------------------------
 # src/<layer>/ and include/beamsense/<layer>/; the layers and what each may use are listed
@@ -61,7 +69,7 @@ set(BEAMSENSE_PRIVATE_DEPS_section fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_rotor fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_frontend fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_io fmt::fmt yaml)
-set(BEAMSENSE_PRIVATE_DEPS_hdf5 fmt::fmt HDF5::HDF5)
+set(BEAMSENSE_PRIVATE_DEPS_hdf5 fmt::fmt ${BEAMSENSE_HDF5_LINK_NAME})
 set(BEAMSENSE_PRIVATE_DEPS_simulate fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe fmt::fmt)
 set(BEAMSENSE_PRIVATE_DEPS_fe_truth fmt::fmt)
@@ -93,6 +101,7 @@ foreach(layer IN LISTS BEAMSENSE_LAYERS)
   endif()
   list(APPEND BEAMSENSE_LAYER_TARGETS beamsense_${layer})
 endforeach()
+target_include_directories(beamsense_hdf5 PRIVATE ${BEAMSENSE_HDF5_INCLUDE})
 # The live view's page (web/), embedded into the service layer at build time.
 include(cmake/LiveViewAssets.cmake)
 

@@ -19,7 +19,9 @@ foreach(src ${BEAMSENSE_TEST_SOURCES})
     BEAMSENSE_CLI="$<TARGET_FILE:beamsense_cli>")
   add_dependencies(${name} beamsense_cli)
   if(name STREQUAL hdf5_io_test)
-    target_link_libraries(${name} PRIVATE HDF5::HDF5)  # makes its input files with the C library
+    # makes its input files with the C library
+    target_include_directories(${name} PRIVATE ${BEAMSENSE_HDF5_INCLUDE})
+    target_link_libraries(${name} PRIVATE ${BEAMSENSE_HDF5_LINK_NAME})
   endif()
   # Labels: `unit` tests exercise the library in-process (also run under the sanitizers);
   # `integration` tests run programs (the CLI, serve/replay, ccx, Chromium).
