@@ -43,17 +43,23 @@ def _read(model, path, start=0, count=-1):
     return beamsense.read_strain_csv(path, model.channel_names)
 
 
-def _write(model, config_path, strains_path, out, result):
+def _write(model, config_path, strains_path, out, results):
+    """Writes the batch results (one or the time chunks, in frame order) as reconstruct writes them."""
+    import numpy as np
+
     exact = _kinematics_name(model) == "exact"
     if beamsense.is_hdf5_path(out):
+        # The writer flushes every 4096 frames whatever the batches: the same bytes as one run.
         writer = beamsense.ShapeH5Writer(out, list(model.points), exact, config_path, strains_path,
                                          "exact" if exact else "small-slope", model.channel_names)
-        writer.write(result["time"], result["v"], result["w"], result["phi"], result["u"] if exact else None,
-                     result["status"], result["excluded"], result["bad_channel"])
+        for r in results:
+            writer.write(r["time"], r["v"], r["w"], r["phi"], r["u"] if exact else None, r["status"],
+                         r["excluded"], r["bad_channel"])
         writer.commit()
     else:
-        beamsense.write_shape_csv(out, result["time"], model.points, result["v"], result["w"], result["phi"],
-                                  result["u"] if exact else None)
+        joined = {k: np.concatenate([r[k] for r in results]) for k in ("time", "v", "w", "phi", "u")}
+        beamsense.write_shape_csv(out, joined["time"], model.points, joined["v"], joined["w"], joined["phi"],
+                                  joined["u"] if exact else None)
 
 
 def reconstruct_file(config_path, strains_path, out, kinematics=None):
@@ -61,7 +67,7 @@ def reconstruct_file(config_path, strains_path, out, kinematics=None):
     model = _model(config_path, kinematics)
     time, values = _read(model, strains_path)
     result = model.reconstruct_batch(values, time)
-    _write(model, config_path, strains_path, out, result)
+    _write(model, config_path, strains_path, out, [result])
     return len(time), int(result["n_flagged"])
 
 
@@ -75,22 +81,7 @@ def reconstruct_chunk(config_path, strains_path, start, count, kinematics=None):
 
 def join_chunks(config_path, strains_path, out, chunks, kinematics=None):
     """Writes the chunks' results in frame order into `out`, as one run over the file writes it."""
-    import numpy as np
-
-    model = _model(config_path, kinematics)
-    exact = _kinematics_name(model) == "exact"
-    if beamsense.is_hdf5_path(out):
-        # The writer flushes every 4096 frames whatever the batches: the same bytes as one run.
-        writer = beamsense.ShapeH5Writer(out, list(model.points), exact, config_path, strains_path,
-                                         "exact" if exact else "small-slope", model.channel_names)
-        for r in chunks:
-            writer.write(r["time"], r["v"], r["w"], r["phi"], r["u"] if exact else None, r["status"],
-                         r["excluded"], r["bad_channel"])
-        writer.commit()
-    else:
-        joined = {k: np.concatenate([r[k] for r in chunks]) for k in ("time", "v", "w", "phi", "u")}
-        beamsense.write_shape_csv(out, joined["time"], model.points, joined["v"], joined["w"], joined["phi"],
-                                  joined["u"] if exact else None)
+    _write(_model(config_path, kinematics), config_path, strains_path, out, chunks)
     return sum(len(r["time"]) for r in chunks), sum(int(r["n_flagged"]) for r in chunks)
 
 
