@@ -38,12 +38,13 @@ struct Case {
   Eigen::MatrixXd frames;  // (channels x kRing), canonical channel order
 };
 
-/// steps > 0 overrides the exact kinematics' integration_steps (the accuracy/speed knob).
-Case make_case(const char* name, Config config, Kinematics kinematics, int steps = 0, int order = 2,
+/// steps > 0 and order > 0 override the exact kinematics' integration_steps and
+/// integration_order (the accuracy/speed knobs); 0 keeps the library's defaults.
+Case make_case(const char* name, Config config, Kinematics kinematics, int steps = 0, int order = 0,
                ShearModel shear = ShearModel::transverse_shear) {
   config.options.kinematics = kinematics;
   config.options.shear_model = shear;
-  config.options.integration_order = order;
+  if (order > 0) config.options.integration_order = order;
   if (steps > 0) config.options.integration_steps = steps;
   Case c{name, build_model(config), {}};
   const Eigen::VectorXd base = bench::large_load_strains(config);
@@ -135,13 +136,16 @@ int main(int argc, char** argv) {
     g_cases.push_back(make_case("small_slope", config, Kinematics::small_slope));
     g_cases.push_back(make_case("exact", config, Kinematics::exact));
     // The thesis's uncoupled solve (docs/method.md "Transverse shear"): the cost of the passes.
-    g_cases.push_back(make_case("small_slope_torsion_only", config, Kinematics::small_slope, 0, 2,
+    g_cases.push_back(make_case("small_slope_torsion_only", config, Kinematics::small_slope, 0, 0,
                                 ShearModel::torsion_only));
-    g_cases.push_back(make_case("exact_torsion_only", config, Kinematics::exact, 0, 2, ShearModel::torsion_only));
-    g_cases.push_back(make_case("exact_16_steps", config, Kinematics::exact, 16));
-    g_cases.push_back(make_case("exact_64_steps", config, Kinematics::exact, 64));
-    g_cases.push_back(make_case("exact_400_steps", config, Kinematics::exact, 400));
+    g_cases.push_back(make_case("exact_torsion_only", config, Kinematics::exact, 0, 0, ShearModel::torsion_only));
+    // The midpoint scheme (order 2, the default before 2026-12-21) and the fourth-order one.
+    g_cases.push_back(make_case("midpoint_16_steps", config, Kinematics::exact, 16, 2));
+    g_cases.push_back(make_case("midpoint_64_steps", config, Kinematics::exact, 64, 2));
+    g_cases.push_back(make_case("midpoint_400_steps", config, Kinematics::exact, 400, 2));
     g_cases.push_back(make_case("order4_8_steps", config, Kinematics::exact, 8, 4));
+    g_cases.push_back(make_case("order4_16_steps", config, Kinematics::exact, 16, 4));
+    g_cases.push_back(make_case("order4_24_steps", config, Kinematics::exact, 24, 4));
     g_cases.push_back(make_case("order4_32_steps", config, Kinematics::exact, 32, 4));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "solve_bench: %s\n", e.what());
@@ -149,9 +153,11 @@ int main(int argc, char** argv) {
   }
   const Model& m = g_cases.front().model;
   fmt::print("case: {}: {} stations, {} channels, modes chordwise/flapwise/torsion {}/{}/{}, "
-             "{} output points; {} noisy frames of the large load case 2; exact: {} integration steps unless named\n",
+             "{} output points; {} noisy frames of the large load case 2; exact: {} integration steps of "
+             "order {} unless named\n",
              config_path, m.n_stations, m.n_channels, m.n_chordwise, m.n_flapwise, m.n_torsion,
-             m.n_points(), kRing, g_cases[1].model.options.integration_steps);
+             m.n_points(), kRing, g_cases[1].model.options.integration_steps,
+             g_cases[1].model.options.integration_order);
 
   for (std::size_t i = 0; i < g_cases.size(); ++i) {
     benchmark::RegisterBenchmark((std::string("BM_Solve/") + g_cases[i].name).c_str(), BM_Solve,

@@ -39,6 +39,8 @@ void init_config(py::module_& m) {
       .def_readwrite("output_points", &ModelOptions::output_points,
                      "[m] extra span positions where the shape is reported after the stations")
       .def_readwrite("integration_steps", &ModelOptions::integration_steps, "exact kinematics: steps along the span")
+      .def_readwrite("integration_order", &ModelOptions::integration_order,
+                     "exact kinematics: order of the scheme, 4 (default) or 2")
       .def_readwrite("rank_tolerance", &ModelOptions::rank_tolerance,
                      "singular values below this x the largest are treated as zero")
       .def_readwrite("max_abs_strain", &ModelOptions::max_abs_strain,

@@ -336,20 +336,14 @@ Model build_model(Beam beam, SensorLayout layout, ModeSets modes, ModelOptions o
     std::iota(m.points_by_node.begin(), m.points_by_node.end(), 0);
     std::stable_sort(m.points_by_node.begin(), m.points_by_node.end(),
                      [&](int a, int b) { return m.grid_point[static_cast<std::size_t>(a)] < m.grid_point[static_cast<std::size_t>(b)]; });
-    // Samples of the fields. Order 4: node, midpoint, node, ..., node (2 intervals + 1), the
-    // three points of each interval's Simpson/Magnus step (src/core/solve.cpp).
+    // Samples of the fields. Order 4: the nodes (intervals + 1), then the interval midpoints,
+    // the three points of each interval's Simpson/Magnus step (src/core/solve.cpp); nodes and
+    // midpoints apart so that the per-interval pass reads them contiguously.
     // The midpoint scheme (order 2) samples the midpoints only.
     const bool nodes = options.integration_order == 4;
-    std::vector<double> mid(nodes ? 2 * grid.size() - 1 : grid.size() - 1);
-    for (std::size_t j = 0; j + 1 < grid.size(); ++j) {
-      if (nodes) {
-        mid[2 * j] = grid[j];
-        mid[2 * j + 1] = 0.5 * (grid[j] + grid[j + 1]);
-      } else {
-        mid[j] = 0.5 * (grid[j] + grid[j + 1]);
-      }
-    }
-    if (nodes) mid.back() = grid.back();
+    std::vector<double> mid;
+    if (nodes) mid = grid;
+    for (std::size_t j = 0; j + 1 < grid.size(); ++j) mid.push_back(0.5 * (grid[j] + grid[j + 1]));
     m.grid_ddv = eval(m.modes.chordwise, mid, 2);
     m.grid_ddw = eval(m.modes.flapwise, mid, 2);
     m.grid_phi = eval(m.modes.torsion, mid, 0);

@@ -4,6 +4,7 @@
 
 #include <cassert>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -97,6 +98,11 @@ Workspace::Workspace(const Model& m) {
   const auto samples = static_cast<Eigen::Index>(m.grid_dtheta.size());  // midpoints, or nodes + midpoints
   grid_ddv = grid_ddw = grid_phi = grid_dphi = grid_stretch = Eigen::VectorXd::Zero(samples);
   grid_a_eta = grid_a_zeta = grid_ddv;
+  if (m.options.integration_order == 4 && samples > 0) {
+    grid_k = Eigen::MatrixXd::Zero(samples, 3);
+    step_table = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m.grid.size()) - 1, 16);
+    node_state = Eigen::MatrixXd::Zero(10, static_cast<Eigen::Index>(m.grid.size()));
+  }
 }
 
 bool Workspace::fits(const Model& m) const noexcept {
@@ -109,6 +115,10 @@ bool Workspace::fits(const Model& m) const noexcept {
     if (v->size() != S) return false;
   for (const Eigen::VectorXd* v : {&grid_ddv, &grid_ddw, &grid_phi, &grid_dphi, &grid_stretch, &grid_a_eta, &grid_a_zeta})
     if (v->size() != samples) return false;
+  if (m.options.integration_order == 4 && samples > 0 &&
+      (grid_k.rows() != samples || step_table.rows() != static_cast<Eigen::Index>(m.grid.size()) - 1 ||
+       node_state.cols() != static_cast<Eigen::Index>(m.grid.size())))
+    return false;
   if (common_scratch.size() != S || residual.size() != m.n_residuals || station_p0.cols() != S ||
       excluded_scratch.capacity() < static_cast<std::size_t>(m.n_channels))
     return false;
@@ -153,21 +163,30 @@ inline void sincos_moderate(double x, double& c, double& s) {
 struct ExpCoefficients {
   double a1, a2, b2;
 };
+/// The series alone (valid for t2 < 0.25): branch-free, so that a loop of them vectorises.
+inline ExpCoefficients exp_series(double t2) {
+  // Horner in t2 with coefficients (-1)^n / (2n+1)!, (2n+2)!, (2n+3)!.
+  const double a1 = 1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 + t2 * (-1.0 / 39916800 +
+                    t2 * (1.0 / 6227020800 + t2 * (-1.0 / 1307674368000)))))));
+  const double a2 = 0.5 + t2 * (-1.0 / 24 + t2 * (1.0 / 720 + t2 * (-1.0 / 40320 + t2 * (1.0 / 3628800 + t2 * (-1.0 / 479001600 +
+                    t2 * (1.0 / 87178291200 + t2 * (-1.0 / 20922789888000)))))));
+  const double b2 = 1.0 / 6 + t2 * (-1.0 / 120 + t2 * (1.0 / 5040 + t2 * (-1.0 / 362880 + t2 * (1.0 / 39916800 + t2 * (-1.0 / 6227020800 +
+                    t2 * (1.0 / 1307674368000 + t2 * (-1.0 / 355687428096000)))))));
+  return {a1, a2, b2};
+}
 inline ExpCoefficients exp_coefficients(double t2) {
-  if (t2 < 0.25) {
-    // Horner in t2 with coefficients (-1)^n / (2n+1)!, (2n+2)!, (2n+3)!.
-    const double a1 = 1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 + t2 * (-1.0 / 39916800 +
-                      t2 * (1.0 / 6227020800 + t2 * (-1.0 / 1307674368000)))))));
-    const double a2 = 0.5 + t2 * (-1.0 / 24 + t2 * (1.0 / 720 + t2 * (-1.0 / 40320 + t2 * (1.0 / 3628800 + t2 * (-1.0 / 479001600 +
-                      t2 * (1.0 / 87178291200 + t2 * (-1.0 / 20922789888000)))))));
-    const double b2 = 1.0 / 6 + t2 * (-1.0 / 120 + t2 * (1.0 / 5040 + t2 * (-1.0 / 362880 + t2 * (1.0 / 39916800 + t2 * (-1.0 / 6227020800 +
-                      t2 * (1.0 / 1307674368000 + t2 * (-1.0 / 355687428096000)))))));
-    return {a1, a2, b2};
-  }
+  if (t2 < 0.25) return exp_series(t2);
   const double t = std::sqrt(t2);
   const double st = std::sin(t), ct = std::cos(t);
   return {st / t, (1.0 - ct) / t2, (t - st) / (t2 * t)};
 }
+// The two as function objects, so that a template taking them inlines the call.
+struct SeriesOnly {
+  ExpCoefficients operator()(double t2) const { return exp_series(t2); }
+};
+struct SeriesOrLibrary {
+  ExpCoefficients operator()(double t2) const { return exp_coefficients(t2); }
+};
 
 /// W e1 and W^2 e1 for W = [w]x: (0, w3, -w2) and (-(w2^2 + w3^2), w1 w2, w1 w3).
 inline Eigen::Vector3d we1(const Eigen::Vector3d& w) { return {0.0, w.z(), -w.y()}; }
@@ -175,22 +194,54 @@ inline Eigen::Vector3d w2e1(const Eigen::Vector3d& w) {
   return {-(w.y() * w.y() + w.z() * w.z()), w.x() * w.y(), w.x() * w.z()};
 }
 
-/// The modal fields on the exact-kinematics grid (v'', w'', phi, phi', stretch) and the
-/// section-frame curvatures a = R_b [v'', w''], b = theta + phi, at its first `samples`
-/// samples (independent iterations; cos/sin of theta come precomputed with the model). Both
-/// integration schemes start here.
-void grid_fields(const Model& m, Workspace& ws, Eigen::Index samples) {
-  auto field = [](Eigen::VectorXd& out, const Eigen::MatrixXd& A, const Eigen::VectorXd& c) {
-    if (c.size() > 0) out.noalias() = A * c; else out.setZero();
-  };
+// The exact kinematics' passes over samples and intervals are plain loops over arrays; on
+// x86-64 they are compiled twice, for AVX2/FMA (x86-64-v3) and the baseline, and the loader
+// picks the one the CPU runs (GCC/Clang function multiversioning). Eigen's own kernels are
+// compiled for the baseline only (SSE2), which halved their speed here.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define BEAMSENSE_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define BEAMSENSE_VECTOR_CLONES
+#endif
+
+/// out = A c for a column-major A (rows x cols, leading dimension rows): one axpy per column.
+BEAMSENSE_VECTOR_CLONES
+void column_combination(Eigen::Index rows, Eigen::Index cols, const double* __restrict A, const double* __restrict c,
+                        double* __restrict out) {
+  for (Eigen::Index i = 0; i < rows; ++i) out[i] = 0.0;
+  for (Eigen::Index k = 0; k < cols; ++k) {
+    const double ck = c[k];
+    const double* __restrict col = A + k * rows;
+    for (Eigen::Index i = 0; i < rows; ++i) out[i] += col[i] * ck;
+  }
+}
+
+/// out = A x for a column-major A, contiguous x and out (not aliased): the grid's fields, tens
+/// of rows (for the stations' few rows, Eigen's GEMV was as fast: solve_bench).
+inline void multiply(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  assert(A.cols() == x.size() && A.rows() == out.size());
+  column_combination(A.rows(), A.cols(), A.data(), x.data(), out.data());
+}
+
+/// The modal fields on the exact-kinematics grid (v'', w'', phi, phi', stretch) at every sample.
+void grid_modal_fields(const Model& m, Workspace& ws) {
+  auto field = [](Eigen::VectorXd& out, const Eigen::MatrixXd& A, const Eigen::VectorXd& c) { multiply(A, c, out); };
   field(ws.grid_ddv, m.grid_ddv, ws.r_v);
   field(ws.grid_ddw, m.grid_ddw, ws.r_w);
   field(ws.grid_phi, m.grid_phi, ws.q);
   field(ws.grid_dphi, m.grid_dphi, ws.q);
   if (m.options.axial_stretch == AxialStretch::measured)
-    ws.grid_stretch.noalias() = m.grid_stretch * ws.common_strain;
+    field(ws.grid_stretch, m.grid_stretch, ws.common_strain);
   else
     ws.grid_stretch.setZero();
+}
+
+/// The modal fields on the exact-kinematics grid (v'', w'', phi, phi', stretch) and the
+/// section-frame curvatures a = R_b [v'', w''], b = theta + phi, at its first `samples`
+/// samples (independent iterations; cos/sin of theta come precomputed with the model). The
+/// midpoint scheme starts here.
+void grid_fields(const Model& m, Workspace& ws, Eigen::Index samples) {
+  grid_modal_fields(m, ws);
   for (Eigen::Index j = 0; j < samples; ++j) {
     double cp, sp;
     sincos_moderate(ws.grid_phi[j], cp, sp);
@@ -199,6 +250,175 @@ void grid_fields(const Model& m, Workspace& ws, Eigen::Index samples) {
     const double ddv = ws.grid_ddv[j], ddw = ws.grid_ddw[j];
     ws.grid_a_eta[j] = c * ddv + s * ddw;
     ws.grid_a_zeta[j] = -s * ddv + c * ddw;
+  }
+}
+
+/// The material curvature k = (theta' + phi', -a_zeta, a_eta) at samples [0, n), a = R_b [v'', w''],
+/// b = theta + phi, with cos/sin of phi by their series (valid for |phi| <= 0.5). Returns
+/// whether some |phi| > 0.5 (or is NaN): the caller redoes those with the library functions.
+BEAMSENSE_VECTOR_CLONES
+bool sample_curvatures(Eigen::Index n, const double* __restrict ddv, const double* __restrict ddw,
+                       const double* __restrict phi, const double* __restrict dphi, const double* __restrict dtheta,
+                       const double* __restrict cos_theta, const double* __restrict sin_theta, double* __restrict kx,
+                       double* __restrict ky, double* __restrict kz) {
+  int beyond = 0;  // an integer OR reduction vectorises; a max of doubles does not (NaN rules)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = phi[i], x2 = x * x;
+    const double sp = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
+                      x2 * (1.0 / 6227020800 + x2 * (-1.0 / 1307674368000))))))));
+    const double cp = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                      x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200 + x2 * (1.0 / 20922789888000))))))));
+    const double c = cos_theta[i] * cp - sin_theta[i] * sp;
+    const double s = sin_theta[i] * cp + cos_theta[i] * sp;
+    kx[i] = dtheta[i] + dphi[i];
+    ky[i] = s * ddv[i] - c * ddw[i];   // -a_zeta
+    kz[i] = c * ddv[i] + s * ddw[i];   // a_eta
+    beyond |= !(std::abs(x) <= 0.5);
+  }
+  return beyond != 0;
+}
+
+/// A plain 3-vector for the per-interval pass: Eigen's fixed-size types use SSE packets
+/// there, which keep GCC from vectorising the loop across intervals.
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline double squared_norm(V3 a) { return a.x * a.x + a.y * a.y + a.z * a.z; }
+inline V3 we1(V3 w) { return {0.0, w.z, -w.y}; }
+inline V3 w2e1(V3 w) { return {-(w.y * w.y + w.z * w.z), w.x * w.y, w.x * w.z}; }
+
+/// The inputs of one fourth-order interval: k at its ends and midpoint, its length, the
+/// stretch at its ends and midpoint, v'' and w'' at the same three points.
+struct Order4Interval {
+  V3 k0, km, k1;
+  double h, eps0, epsm, eps1;
+  double v0, vm, v1, w0, wm, w1;
+};
+
+/// One interval of the fourth-order scheme (integrate_exact_fourth_order): exp(W) into
+/// out[0..8] row by row, the local position step into out[9..11], the linearised scheme's
+/// v, v', w, w' increments into out[12..15] (out[c * stride]). `coef` maps t2 to the
+/// exponential's coefficients. Returns whether |W|^2 or |Wm|^2 is beyond the series' 0.25 (or NaN).
+template <class Coefficients>
+[[gnu::always_inline]] inline bool order4_interval(const Order4Interval& in, Coefficients coef, double* out,
+                                                   Eigen::Index stride) {
+  const double h = in.h;
+  const V3 w = (h / 6) * (in.k0 + 4.0 * in.km + in.k1) + (h * h / 12) * cross(in.k0, in.k1);
+  const V3 wm = (h / 24) * (5.0 * in.k0 + 8.0 * in.km - in.k1) + (h * h / 48) * cross(in.k0, in.km);
+  const double t2 = squared_norm(w), tm2 = squared_norm(wm);
+  const ExpCoefficients c = coef(t2), ch = coef(0.25 * t2), cm = coef(tm2);
+  const V3 We1 = we1(w), W2e1 = w2e1(w);
+  // exp(W) e1, exp(W/2) e1, exp(Wm) e1, J(W) e1, all minus e1.
+  const V3 full = c.a1 * We1 + c.a2 * W2e1;
+  const V3 half = (0.5 * ch.a1) * We1 + (0.25 * ch.a2) * W2e1;
+  const V3 mid = cm.a1 * we1(wm) + cm.a2 * w2e1(wm);
+  const V3 jac = c.a2 * We1 + c.b2 * W2e1;
+  const double d = 0.5 * (in.eps1 - in.eps0);
+  const V3 step = (h * (1.0 + in.epsm)) * (V3{1.0, 0.0, 0.0} + jac + (2.0 / 3) * (mid - half)) + (h * d / 6) * full;
+  // exp(W) = I + a1 W + a2 (w w^T - t2 I)
+  const double dd = 1.0 - c.a2 * t2;
+  out[0 * stride] = dd + c.a2 * w.x * w.x;
+  out[1 * stride] = c.a2 * w.x * w.y - c.a1 * w.z;
+  out[2 * stride] = c.a2 * w.x * w.z + c.a1 * w.y;
+  out[3 * stride] = c.a2 * w.x * w.y + c.a1 * w.z;
+  out[4 * stride] = dd + c.a2 * w.y * w.y;
+  out[5 * stride] = c.a2 * w.y * w.z - c.a1 * w.x;
+  out[6 * stride] = c.a2 * w.x * w.z - c.a1 * w.y;
+  out[7 * stride] = c.a2 * w.y * w.z + c.a1 * w.x;
+  out[8 * stride] = dd + c.a2 * w.z * w.z;
+  out[9 * stride] = step.x;
+  out[10 * stride] = step.y;
+  out[11 * stride] = step.z;
+  // The linearised scheme (Simpson for the slope, and the same rule for the position).
+  const double sv = h / 6 * (in.v0 + 4.0 * in.vm + in.v1), hv = h / 24 * (5.0 * in.v0 + 8.0 * in.vm - in.v1);
+  const double sw = h / 6 * (in.w0 + 4.0 * in.wm + in.w1), hw = h / 24 * (5.0 * in.w0 + 8.0 * in.wm - in.w1);
+  out[12 * stride] = h * (sv / 6 + 2.0 / 3 * hv);
+  out[13 * stride] = sv;
+  out[14 * stride] = h * (sw / 6 + 2.0 / 3 * hw);
+  out[15 * stride] = sw;
+  return static_cast<bool>(static_cast<int>(!(t2 < 0.25)) | static_cast<int>(!(tm2 < 0.25)));
+}
+
+/// The arrays the interval pass reads: samples as Model::grid_ddv orders them for order 4
+/// (nodes 0..n, then midpoints 0..n-1).
+struct Order4Samples {
+  const double *kx, *ky, *kz, *eps, *ddv, *ddw, *grid;
+  Eigen::Index n;  // intervals
+  Order4Interval at(Eigen::Index j) const {
+    const Eigen::Index a = j, b = j + 1, c = n + 1 + j;
+    return {V3{kx[a], ky[a], kz[a]}, V3{kx[c], ky[c], kz[c]}, V3{kx[b], ky[b], kz[b]},
+            grid[b] - grid[a], eps[a], eps[c], eps[b], ddv[a], ddv[c], ddv[b], ddw[a], ddw[c], ddw[b]};
+  }
+};
+
+/// Every interval's step by the series alone (valid where |W|^2, |Wm|^2 < 0.25); returns
+/// whether some interval is beyond, so that the caller redoes those.
+BEAMSENSE_VECTOR_CLONES
+bool order4_steps(const Order4Samples& samples, double* __restrict table) {
+  // Local copies of the pointers: loop invariants that the stores cannot alias.
+  const double* __restrict kx = samples.kx;
+  const double* __restrict ky = samples.ky;
+  const double* __restrict kz = samples.kz;
+  const double* __restrict eps = samples.eps;
+  const double* __restrict ddv = samples.ddv;
+  const double* __restrict ddw = samples.ddw;
+  const double* __restrict grid = samples.grid;
+  const Eigen::Index n = samples.n;
+  int beyond = 0;
+  // The 16 output columns never overlap (stride n): without the pragma, GCC's alias checks
+  // between them exceed its limit and the loop stays scalar.
+#pragma GCC ivdep
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index c = n + 1 + j;
+    Order4Interval in;
+    in.k0 = V3{kx[j], ky[j], kz[j]};
+    in.km = V3{kx[c], ky[c], kz[c]};
+    in.k1 = V3{kx[j + 1], ky[j + 1], kz[j + 1]};
+    in.h = grid[j + 1] - grid[j];
+    in.eps0 = eps[j], in.epsm = eps[c], in.eps1 = eps[j + 1];
+    in.v0 = ddv[j], in.vm = ddv[c], in.v1 = ddv[j + 1];
+    in.w0 = ddw[j], in.wm = ddw[c], in.w1 = ddw[j + 1];
+    beyond |= order4_interval(in, SeriesOnly{}, table + j, n);
+  }
+  return beyond != 0;
+}
+
+/// The sequential pass of the fourth-order scheme: from R = Rx(theta0), x = 0 at the root,
+/// x <- x + R step_j, R <- R exp(W_j), and the linearised scheme's recurrences, over the
+/// intervals of `table` (n x 16, column-major: order4_interval). Writes at every node n
+/// state[10 n ..]: x (3), R e1 (3), then v, w, v', w' of the linearised scheme.
+BEAMSENSE_VECTOR_CLONES
+void order4_product(Eigen::Index n, const double* __restrict table, const double* __restrict grid, double theta0,
+                    double* __restrict state) {
+  const double c0 = std::cos(theta0), s0 = std::sin(theta0);
+  double r[9] = {1.0, 0.0, 0.0, 0.0, c0, -s0, 0.0, s0, c0};  // row by row
+  double x0 = 0.0, x1 = 0.0, x2 = 0.0, lv = 0.0, lw = 0.0, ldv = 0.0, ldw = 0.0;
+  auto store = [&](Eigen::Index node) {
+    double* o = state + 10 * node;
+    o[0] = x0, o[1] = x1, o[2] = x2, o[3] = r[0], o[4] = r[3], o[5] = r[6];
+    o[6] = lv, o[7] = lw, o[8] = ldv, o[9] = ldw;
+  };
+  store(0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double e[16];
+    for (int c = 0; c < 16; ++c) e[c] = table[c * n + j];
+    const double h = grid[j + 1] - grid[j];
+    lv += h * ldv + e[12];
+    ldv += e[13];
+    lw += h * ldw + e[14];
+    ldw += e[15];
+    x0 += r[0] * e[9] + r[1] * e[10] + r[2] * e[11];
+    x1 += r[3] * e[9] + r[4] * e[10] + r[5] * e[11];
+    x2 += r[6] * e[9] + r[7] * e[10] + r[8] * e[11];
+    double next[9];
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) next[3 * i + k] = r[3 * i] * e[k] + r[3 * i + 1] * e[3 + k] + r[3 * i + 2] * e[6 + k];
+    for (int i = 0; i < 9; ++i) r[i] = next[i];
+    store(j + 1);
   }
 }
 
@@ -220,82 +440,54 @@ void grid_fields(const Model& m, Workspace& ws, Eigen::Index samples) {
 /// n_v r_v, n_w r_w, which is exact. The O(h^4) error of the linear part, the bulk of the
 /// deflection, cancels; what is left is O(h^4) times the nonlinear share (docs/method.md).
 /// u is not corrected (no linear part).
+///
+/// Everything but the product of the rotations is independent per sample or per interval:
+/// two vectorised passes (k at the samples; each interval's exp(W) and local step into
+/// ws.step_table), then one sequential pass of x += R step, R <- R exp(W).
 void integrate_exact_fourth_order(const Model& m, Workspace& ws) {
   const auto intervals = static_cast<Eigen::Index>(m.grid.size()) - 1;
   const auto samples = 2 * intervals + 1;
-  grid_fields(m, ws, samples);
+  grid_modal_fields(m, ws);
+  double* kx = ws.grid_k.col(0).data();
+  double* ky = ws.grid_k.col(1).data();
+  double* kz = ws.grid_k.col(2).data();
+  const bool large_twist = sample_curvatures(samples, ws.grid_ddv.data(), ws.grid_ddw.data(), ws.grid_phi.data(),
+                                           ws.grid_dphi.data(), m.grid_dtheta.data(), m.grid_cos_theta.data(),
+                                           m.grid_sin_theta.data(), kx, ky, kz);
+  if (large_twist) {  // rare: an elastic twist beyond 0.5 rad
+    for (Eigen::Index i = 0; i < samples; ++i) {
+      if (std::abs(ws.grid_phi[i]) <= 0.5) continue;  // (NaN is redone too, and stays NaN)
+      const double cp = std::cos(ws.grid_phi[i]), sp = std::sin(ws.grid_phi[i]);
+      const double c = m.grid_cos_theta[i] * cp - m.grid_sin_theta[i] * sp;
+      const double s = m.grid_sin_theta[i] * cp + m.grid_cos_theta[i] * sp;
+      ky[i] = s * ws.grid_ddv[i] - c * ws.grid_ddw[i];
+      kz[i] = c * ws.grid_ddv[i] + s * ws.grid_ddw[i];
+    }
+  }
+  const Order4Samples in{kx, ky, kz, ws.grid_stretch.data(), ws.grid_ddv.data(), ws.grid_ddw.data(), m.grid.data(),
+                         intervals};
+  double* table = ws.step_table.data();
+  if (order4_steps(in, table)) {  // rare: a rotation beyond 0.5 rad in one step
+    for (Eigen::Index j = 0; j < intervals; ++j) {
+      const Order4Interval one = in.at(j);
+      if (order4_interval(one, SeriesOnly{}, table + j, intervals))
+        order4_interval(one, SeriesOrLibrary{}, table + j, intervals);
+    }
+  }
+
+  order4_product(intervals, table, m.grid.data(), m.beam.twist.theta(0.0), ws.node_state.data());
 
   // sh already holds the modal (small-slope) answer (solve): the linear part the correction keeps.
   Shape& sh = ws.shape;
-
-  const double th0 = m.beam.twist.theta(0.0);
-  Eigen::Matrix3d R = Eigen::AngleAxisd(th0, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  double lv = 0.0, lw = 0.0, ldv = 0.0, ldw = 0.0;  // the linearised scheme's state
-  std::size_t next = 0;  // next entry of points_by_node
-  const std::size_t np = m.points_by_node.size();
-  auto record = [&](int node) {
-    while (next < np && m.grid_point[static_cast<std::size_t>(m.points_by_node[next])] == node) {
-      const int p = m.points_by_node[next++];
-      const Eigen::Vector3d t = R.col(0);
-      sh.u[p] = x.x() - m.grid[static_cast<std::size_t>(node)];
-      sh.v[p] += x.y() - lv;
-      sh.w[p] += x.z() - lw;
-      sh.dv[p] += t.y() / t.x() - ldv;
-      sh.dw[p] += t.z() / t.x() - ldw;
-    }
-  };
-  auto curvature = [&](Eigen::Index i) {
-    return Eigen::Vector3d(m.grid_dtheta[i] + ws.grid_dphi[i], -ws.grid_a_zeta[i], ws.grid_a_eta[i]);
-  };
-  record(0);
-  Eigen::Vector3d k0 = curvature(0);
-  for (Eigen::Index j = 0; j < intervals; ++j) {
-    const double h = m.grid[static_cast<std::size_t>(j + 1)] - m.grid[static_cast<std::size_t>(j)];
-    const Eigen::Index i = 2 * j;
-    // The linearised scheme (Simpson for the slope, and the same rule for the position).
-    {
-      const double d0 = ws.grid_ddv[i], dm = ws.grid_ddv[i + 1], d1 = ws.grid_ddv[i + 2];
-      const double e0 = ws.grid_ddw[i], em = ws.grid_ddw[i + 1], e1 = ws.grid_ddw[i + 2];
-      const double sv = h / 6 * (d0 + 4.0 * dm + d1), hv = h / 24 * (5.0 * d0 + 8.0 * dm - d1);
-      const double sw = h / 6 * (e0 + 4.0 * em + e1), hw = h / 24 * (5.0 * e0 + 8.0 * em - e1);
-      lv += h * (ldv + sv / 6 + 2.0 / 3 * hv);
-      lw += h * (ldw + sw / 6 + 2.0 / 3 * hw);
-      ldv += sv;
-      ldw += sw;
-    }
-    const Eigen::Vector3d km = curvature(i + 1), k1 = curvature(i + 2);
-    const Eigen::Vector3d w = (h / 6) * (k0 + 4.0 * km + k1) + (h * h / 12) * k0.cross(k1);
-    const Eigen::Vector3d wm = (h / 24) * (5.0 * k0 + 8.0 * km - k1) + (h * h / 48) * k0.cross(km);
-    k0 = k1;
-    const double t2 = w.squaredNorm();
-    const ExpCoefficients c = exp_coefficients(t2);
-    const ExpCoefficients ch = exp_coefficients(0.25 * t2);
-    const ExpCoefficients cm = exp_coefficients(wm.squaredNorm());
-    const Eigen::Vector3d We1 = we1(w), W2e1 = w2e1(w);
-    // exp(W) e1, exp(W/2) e1, exp(Wm) e1, J(W) e1, all minus e1.
-    const Eigen::Vector3d full = c.a1 * We1 + c.a2 * W2e1;
-    const Eigen::Vector3d half = (0.5 * ch.a1) * We1 + (0.25 * ch.a2) * W2e1;
-    const Eigen::Vector3d mid = cm.a1 * we1(wm) + cm.a2 * w2e1(wm);
-    const Eigen::Vector3d jac = c.a2 * We1 + c.b2 * W2e1;
-    const double eps_m = ws.grid_stretch[i + 1], d = 0.5 * (ws.grid_stretch[i + 2] - ws.grid_stretch[i]);
-    const Eigen::Vector3d step =
-        (h * (1.0 + eps_m)) * (Eigen::Vector3d::UnitX() + jac + (2.0 / 3) * (mid - half)) + (h * d / 6) * full;
-    x += R * step;
-    // exp(W) = I + a1 W + a2 (w w^T - t2 I)
-    Eigen::Matrix3d E = (c.a2 * w) * w.transpose();
-    const double dd = 1.0 - c.a2 * t2;
-    E(0, 0) += dd;
-    E(1, 1) += dd;
-    E(2, 2) += dd;
-    E(0, 1) -= c.a1 * w.z();
-    E(1, 0) += c.a1 * w.z();
-    E(0, 2) += c.a1 * w.y();
-    E(2, 0) -= c.a1 * w.y();
-    E(1, 2) -= c.a1 * w.x();
-    E(2, 1) += c.a1 * w.x();
-    R = R * E;
-    record(static_cast<int>(j + 1));
+  for (std::size_t p = 0; p < m.grid_point.size(); ++p) {
+    const int node = m.grid_point[p];
+    const double* o = ws.node_state.col(node).data();
+    const auto i = static_cast<Eigen::Index>(p);
+    sh.u[i] = o[0] - m.grid[static_cast<std::size_t>(node)];
+    sh.v[i] += o[1] - o[6];
+    sh.w[i] += o[2] - o[7];
+    sh.dv[i] += o[4] / o[3] - o[8];
+    sh.dw[i] += o[5] / o[3] - o[9];
   }
 }
 
@@ -520,7 +712,7 @@ double update_shear_part(const Model& m, Workspace& ws, const ExclusionPlan* pla
   double change = 0.0;
   // The fitted curvature and its slope at every station (n'' r, n''' r), in the section frame.
   const auto fit = [](Eigen::VectorXd& out, const Eigen::MatrixXd& N, const Eigen::VectorXd& r) {
-    if (r.size() > 0) out.noalias() = N * r; else out.setZero();
+if (r.size() > 0) out.noalias() = N * r; else out.setZero();
   };
   fit(ws.fit_ddv, m.Nv, ws.r_v);
   fit(ws.fit_ddw, m.Nw, ws.r_w);

@@ -374,6 +374,7 @@ TEST(ExactKinematics, ConstantCurvatureGivesACircularArc) {
                    std::make_shared<CantileverTorsionModes>(L, 0)};
     ModelOptions opt;
     opt.kinematics = Kinematics::exact;
+    opt.integration_order = 2;  // (order 4: the next test)
     opt.output_points = {0.5, L};
     opt.integration_steps = 10;  // exact for constant curvature: no refinement needed
     const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
@@ -390,24 +391,98 @@ TEST(ExactKinematics, ConstantCurvatureGivesACircularArc) {
   }
 }
 
+// The fourth-order scheme keeps the arc too, on both of its paths: the branch-free series
+// (rotation per step below 0.5 rad) and the library functions beyond (3 steps of a 229-degree
+// arc turn 1.3 rad each), with the output points' nodes in between.
+TEST(ExactKinematics, FourthOrderGivesTheCircularArcOnBothPaths) {
+  const double L = 1.0, R = 0.01;
+  for (int steps : {10, 3})
+    for (double kappa : {0.5, 2.0, 4.0}) {
+      ModeSets modes{std::make_shared<CantileverBendingModes>(L, 0), constant_curvature_mode(L),
+                     std::make_shared<CantileverTorsionModes>(L, 0)};
+      ModelOptions opt;
+      opt.kinematics = Kinematics::exact;
+      opt.integration_order = 4;
+      opt.output_points = {0.5, L};
+      opt.integration_steps = steps;
+      const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
+      Eigen::VectorXd ch(model.n_channels);
+      layout_strains(model.layout, [&](double) { AxisState s; s.ddw = kappa; return s; }, ch);
+      Workspace ws(model);
+      ASSERT_TRUE(solve(model, ws, ch).ok());
+      for (int p = 0; p < model.n_points(); ++p) {
+        const double s = model.points[p];
+        EXPECT_NEAR(ws.shape.w[p], (1 - std::cos(kappa * s)) / kappa, 1e-9) << "kappa " << kappa << " steps " << steps;
+        EXPECT_NEAR(ws.shape.u[p], std::sin(kappa * s) / kappa - s, 1e-9) << "kappa " << kappa << " steps " << steps;
+        EXPECT_NEAR(ws.shape.v[p], 0.0, 1e-12);
+        EXPECT_NEAR(ws.shape.dw[p], std::tan(kappa * s), 1e-9 * (1 + std::abs(std::tan(kappa * s))));
+      }
+    }
+}
+
+// An elastic twist beyond 0.5 rad takes the fourth-order scheme's library path for cos/sin
+// of phi: the same answer as the midpoint scheme at 6400 steps, within the scheme's error.
+TEST(ExactKinematics, FourthOrderHandlesLargeElasticTwist) {
+  const double L = 0.91;
+  ModalField f = random_field(L, 3, 3, 2, 23, 1.0);
+  f.q *= 1.2 / std::abs(f.phi(L));  // |phi| = 1.2 rad at the tip
+  const double tip = std::max(std::abs(f.v(L)), std::abs(f.w(L)));
+  f.rv *= 0.1 * L / tip;
+  f.rw *= 0.1 * L / tip;
+  ModelOptions fine;
+  fine.output_points = {0.5 * L, L};
+  fine.integration_steps = 6400;
+  fine.integration_order = 2;  // the independent reference
+  const Model mf = build_model(f.beam, irregular_layout(L), f.modes, fine);
+  Eigen::VectorXd ch(mf.n_channels);
+  layout_strains(mf.layout, [&](double x) { return f.state(x); }, ch);
+  Workspace b(mf);
+  ASSERT_TRUE(solve(mf, b, ch).ok());
+  ASSERT_GT(b.shape.phi.cwiseAbs().maxCoeff(), 0.9);  // the fallback is exercised
+  const double scale = std::max(b.shape.v.cwiseAbs().maxCoeff(), b.shape.w.cwiseAbs().maxCoeff());
+  // Measured: 16 steps 6e-4, 32 4.9e-5, 64 3.8e-6, 128 2e-7 of the deflection: fourth order
+  // toward the independent midpoint reference.
+  double previous = 0.0;
+  for (int steps : {16, 32, 64, 128}) {
+    ModelOptions coarse = fine;
+    coarse.integration_steps = steps;
+    coarse.integration_order = 4;
+    const Model mc = build_model(f.beam, irregular_layout(L), f.modes, coarse);
+    Workspace a(mc);
+    ASSERT_TRUE(solve(mc, a, ch).ok());
+    double e = 0.0;
+    for (int p = 0; p < mc.n_points(); ++p)
+      e = std::max({e, std::abs(a.shape.v[p] - b.shape.v[p]), std::abs(a.shape.w[p] - b.shape.w[p]),
+                    std::abs(a.shape.u[p] - b.shape.u[p])});
+    e /= scale;
+    std::printf("steps %d: %.2g of the deflection\n", steps, e);
+    if (steps >= 32) EXPECT_GT(previous / e, 8.0) << "not fourth order at " << steps;
+    if (steps == 128) EXPECT_LT(e, 1e-6);
+    previous = e;
+  }
+}
+
 TEST(ExactKinematics, MeasuredStretchLengthensTheArc) {
   const double L = 1.0, R = 0.01, kappa = 1.0, eps = 2e-3;
-  ModeSets modes{std::make_shared<CantileverBendingModes>(L, 0), constant_curvature_mode(L),
-                 std::make_shared<CantileverTorsionModes>(L, 0)};
-  ModelOptions opt;
-  opt.kinematics = Kinematics::exact;
-  opt.axial_stretch = AxialStretch::measured;
-  opt.output_points = {L};
-  const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
-  Eigen::VectorXd ch(model.n_channels);
-  layout_strains(model.layout, [&](double) { AxisState s; s.ddw = kappa; s.du = eps; return s; }, ch);
-  Workspace ws(model);
-  ASSERT_TRUE(solve(model, ws, ch).ok());
-  // Curvature per unit reference length kappa, stretch (1 + eps): an arc of length (1+eps) L
-  // whose tangent turns by kappa L.
-  const double a = kappa * L, len = (1 + eps) * L;
-  EXPECT_NEAR(ws.shape.w[3], len * (1 - std::cos(a)) / a, 1e-9);
-  EXPECT_NEAR(ws.shape.u[3] + L, len * std::sin(a) / a, 1e-9);
+  for (int order : {2, 4}) {
+    ModeSets modes{std::make_shared<CantileverBendingModes>(L, 0), constant_curvature_mode(L),
+                   std::make_shared<CantileverTorsionModes>(L, 0)};
+    ModelOptions opt;
+    opt.kinematics = Kinematics::exact;
+    opt.axial_stretch = AxialStretch::measured;
+    opt.integration_order = order;
+    opt.output_points = {L};
+    const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
+    Eigen::VectorXd ch(model.n_channels);
+    layout_strains(model.layout, [&](double) { AxisState s; s.ddw = kappa; s.du = eps; return s; }, ch);
+    Workspace ws(model);
+    ASSERT_TRUE(solve(model, ws, ch).ok());
+    // Curvature per unit reference length kappa, stretch (1 + eps): an arc of length (1+eps) L
+    // whose tangent turns by kappa L.
+    const double a = kappa * L, len = (1 + eps) * L;
+    EXPECT_NEAR(ws.shape.w[3], len * (1 - std::cos(a)) / a, 1e-9) << "order " << order;
+    EXPECT_NEAR(ws.shape.u[3] + L, len * std::sin(a) / a, 1e-9) << "order " << order;
+  }
 }
 
 TEST(ExactKinematics, AgreesWithSmallSlopeForSmallDeflections) {
@@ -436,11 +511,10 @@ TEST(ExactKinematics, AgreesWithSmallSlopeForSmallDeflections) {
   }
 }
 
-// The linear-defect correction (src/solve.cpp) makes the default 64 steps converged even
-// for five modes at a large deflection (tip 25 % of L, slopes up to 1.3 on the way):
-// against 6400 steps, v and w agree to 1e-3 of the deflection (measured 4e-4; the
-// uncorrected midpoint scheme was 2e-3 off at 64 steps even on the small-deflection field
-// above, where the correction now leaves nothing).
+// The default steps are converged even for five modes at a large deflection (tip 25 % of L,
+// slopes up to 1.3 on the way): against 6400 midpoint steps, v and w agree to 1e-3 of the
+// deflection (measured: the default 24 fourth-order steps 4.9e-4; 64 midpoint steps, the
+// default before, 4e-4 with the linear-defect correction and 2e-3 without it).
 TEST(ExactKinematics, DefaultStepsConvergedForFiveModesAtLargeDeflection) {
   const double L = 0.91;
   ModalField f = random_field(L, 5, 5, 3, 17, 1.0);
@@ -452,7 +526,9 @@ TEST(ExactKinematics, DefaultStepsConvergedForFiveModesAtLargeDeflection) {
   coarse.output_points = fine.output_points = {0.3 * L, 0.7 * L, L};
   coarse.kinematics = fine.kinematics = Kinematics::exact;
   fine.integration_steps = 6400;
-  ASSERT_EQ(coarse.integration_steps, 64);
+  fine.integration_order = 2;  // the independent reference
+  ASSERT_EQ(coarse.integration_steps, 24);
+  ASSERT_EQ(coarse.integration_order, 4);
   const Model mc = build_model(f.beam, irregular_layout(L), f.modes, coarse);
   const Model mf = build_model(f.beam, irregular_layout(L), f.modes, fine);
   Eigen::VectorXd ch(mc.n_channels);
@@ -488,6 +564,7 @@ TEST(ExactKinematics, FourthOrderSchemeAgreesWithFineReferenceAtLargeSlopes) {
   ModelOptions fine;
   fine.output_points = {0.3 * L, 0.7 * L, L};
   fine.integration_steps = 6400;
+  fine.integration_order = 2;  // the midpoint scheme: the independent reference
   const Model mf = build_model(f.beam, irregular_layout(L), f.modes, fine);
   Eigen::VectorXd ch(mf.n_channels);
   layout_strains(mf.layout, [&](double x) { return f.state(x); }, ch);

@@ -52,10 +52,13 @@ struct ModelOptions {
   /// Extra span positions [m] where the shape is reported after the stations (e.g. the tip).
   std::vector<double> output_points;
   /// Integration steps along the span for exact kinematics (output points are added as nodes).
-  int integration_steps = 64;
-  /// Order of the exact kinematics' scheme: 2 (midpoint curvature, exact exponential step) or
-  /// 4 (Magnus on Simpson's nodes, twice the curvature samples and a dearer step; docs/method.md).
-  int integration_order = 2;
+  /// The default, 24 fourth-order steps, keeps the 64 midpoint steps' documented error on a
+  /// five-mode field at slopes up to 1.3 and is 250 times more accurate on the default case,
+  /// in 0.6 of the time (docs/method.md "Exact kinematics").
+  int integration_steps = 24;
+  /// Order of the exact kinematics' scheme: 4 (Magnus on Simpson's nodes, the default) or 2
+  /// (midpoint curvature, exact exponential step; the default before 2026-12-21).
+  int integration_order = 4;
   /// A finite reading with |value| above this is implausible (garbage such as 1e308 would
   /// overflow the solve into NaN): the frame gets SolveStatus::implausible_input. Strain,
   /// dimensionless; > 0 (infinity turns the check off).
@@ -184,7 +187,7 @@ struct Model {
   std::vector<int> grid_point;          ///< grid node index of each output point
   std::vector<int> points_by_node;      ///< output point indices sorted by grid node
   /// The fields below are sampled at the grid midpoints (integration_order 2), or at the
-  /// nodes and midpoints in span order: node 0, midpoint 0, node 1, ..., node n (order 4).
+  /// nodes 0..n and then the midpoints 0..n-1 (order 4; n intervals).
   Eigen::MatrixXd grid_ddv, grid_ddw;   ///< n'' at the samples (samples x modes)
   Eigen::MatrixXd grid_phi, grid_dphi;  ///< n_phi, n_phi' at the samples
   Eigen::VectorXd grid_dtheta;                     ///< built-in twist rate at the samples
