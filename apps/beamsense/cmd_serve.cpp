@@ -75,6 +75,13 @@ void setup(CLI::App& sub, ServeOptions& o) {
   sub.add_option("--rt-priority", o.service.realtime_priority,
                  "run the blade threads SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE, else a note)")
       ->check(CLI::Range(1, 99));
+  CLI::Option* event_loop = sub.add_flag("--event-loop", o.service.event_loop,
+               "run every blade on one thread that polls all inputs together, instead of a thread per blade "
+               "(fewer wake-ups and context switches on a machine with few cores; docs/realtime.md)");
+  sub.add_flag("--busy-poll", o.service.busy_poll,
+               "with --event-loop: never sleep, spin over the inputs (takes one core whole; the lowest latency "
+               "without real-time priority)")
+      ->needs(event_loop);
   sub.add_option("--stats-json", o.stats_json, "write the final statistics as JSON to this file on exit");
 }
 

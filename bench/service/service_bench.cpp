@@ -4,10 +4,12 @@
 // (p50/p99/max, serve's own histogram) and serve's CPU use (getrusage of the child).
 //
 //   service_bench [--seconds 60] [--rate 10000] [--blades 4] [--transport tcp|udp] [--rt-priority N]
-//                 [--cli PATH]
+//                 [--event-loop] [--busy-poll] [--no-live-view] [--cli PATH]
 //
 // Each blade: input mbdyn://127.0.0.1:P?listen&time (or udp://), output udp:// to a collector
-// in this program, log to a temporary file (rotated at 16 MiB, one kept).
+// in this program, log to a temporary file (rotated at 16 MiB, one kept); serve runs the live
+// view on an ephemeral port (every frame published to it) unless --no-live-view.
+// --event-loop / --busy-poll are passed to serve.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -83,6 +85,12 @@ int main(int argc, char** argv) {
   const std::string config_path = arg(argc, argv, "--config", BEAMSENSE_SOURCE_DIR "/examples/circular-beam.yaml");
   std::string cli = arg(argc, argv, "--cli", (fs::read_symlink("/proc/self/exe").parent_path() / "beamsense").string());
   const std::string rt_priority = arg(argc, argv, "--rt-priority", "");
+  const auto flag = [&](const std::string& name) {
+    for (int i = 1; i < argc; ++i)
+      if (argv[i] == name) return true;
+    return false;
+  };
+  const bool event_loop = flag("--event-loop"), busy_poll = flag("--busy-poll"), live_view = !flag("--no-live-view");
   if (transport != "tcp" && transport != "udp") {
     fmt::print(stderr, "service_bench: --transport must be tcp or udp\n");
     return 2;
@@ -110,6 +118,12 @@ int main(int argc, char** argv) {
   if (!rt_priority.empty()) {
     args.push_back("--rt-priority");
     args.push_back(rt_priority);
+  }
+  if (event_loop) args.push_back("--event-loop");
+  if (busy_poll) args.push_back("--busy-poll");
+  if (live_view) {
+    args.push_back("--http");
+    args.push_back("127.0.0.1:0");
   }
   for (int b = 0; b < blades; ++b) {
     in_ports.push_back(free_port(transport == "tcp" ? SOCK_STREAM : SOCK_DGRAM));
@@ -243,9 +257,10 @@ int main(int argc, char** argv) {
   const nlohmann::json stats = nlohmann::json::parse(in);
   double load[3] = {0, 0, 0};
   ::getloadavg(load, 3);
-  fmt::print("service_bench: {} blades x {:.0f} Hz for {:.0f} s over {} loopback{}, {} cores, load average {:.1f}\n",
+  fmt::print("service_bench: {} blades x {:.0f} Hz for {:.0f} s over {} loopback{}{}{}, log{}, {} cores, load average {:.1f}\n",
              blades, rate, seconds, transport, rt_priority.empty() ? "" : ", serve SCHED_FIFO " + rt_priority,
-             std::thread::hardware_concurrency(), load[0]);
+             event_loop ? ", --event-loop" : ", a thread per blade", busy_poll ? " --busy-poll" : "",
+             live_view ? " and live view" : "", std::thread::hardware_concurrency(), load[0]);
   fmt::print("{:<8} {:>9} {:>9} {:>9} {:>6} {:>5} {:>5} {:>9} {:>9} {:>9} {:>12}\n", "blade", "sent", "solved",
              "output", "drops", "bad", "late", "p50 [us]", "p99 [us]", "max [us]", "sender lag");
   std::uint64_t all_drops = 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <pthread.h>
+#include <poll.h>
 #include <sched.h>
 
 #include <cerrno>
@@ -240,7 +241,88 @@ void Service::set_publisher(FramePublisher* publisher) {
   for (auto& b : blades_) b->set_publisher(publisher);
 }
 
+namespace {
+
+/// SCHED_FIFO for the calling thread, or a note why not.
+void set_realtime(int priority, const std::string& who, std::mutex& mutex, RunResult& result) {
+  if (priority <= 0) return;
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); rc != 0) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    result.notes.push_back(
+        fmt::format("{}: SCHED_FIFO priority {} refused ({}); running as a normal thread", who, priority, std::strerror(rc)));
+  }
+}
+
+void record_failure(Blade& blade, std::mutex& mutex, RunResult& result) {
+  const std::lock_guard<std::mutex> lock(mutex);
+  result.failed = true;
+  result.input_error = result.input_error || blade.source().input_error();
+  result.errors.push_back(fmt::format("blade '{}': {}", blade.name(), blade.source().error()));
+}
+
+}  // namespace
+
+RunResult Service::run_event_loop(const std::atomic<bool>& stop) {
+  RunResult result;
+  std::mutex mutex;
+  std::thread loop([&] {
+    set_realtime(options_.realtime_priority, "the event loop", mutex, result);
+    const std::size_t n = blades_.size();
+    std::vector<char> active(n, 1);
+    std::vector<pollfd> fds;
+    fds.reserve(n);
+    std::size_t running = n;
+    while (running > 0 && !stop.load(std::memory_order_relaxed)) {
+      // One record per blade per round, so that a busy input cannot hold the others back.
+      bool progressed = false;
+      for (std::size_t b = 0; b < n; ++b) {
+        if (!active[b]) continue;
+        const ReadStatus r = blades_[b]->step(0);
+        if (r == ReadStatus::frame || r == ReadStatus::dropped) progressed = true;
+        if (r == ReadStatus::ended || r == ReadStatus::failed) {
+          active[b] = 0;
+          --running;
+          blades_[b]->close();
+          if (r == ReadStatus::failed) record_failure(*blades_[b], mutex, result);
+        }
+      }
+      if (progressed || options_.busy_poll) continue;
+      // Nothing arrived: sleep until an input is readable. An input without a descriptor now
+      // (a replay, a peer being reached) is visited again after 1 ms.
+      fds.clear();
+      bool all_have_fd = true;
+      for (std::size_t b = 0; b < n; ++b) {
+        if (!active[b]) continue;
+        const int fd = blades_[b]->source().wait_fd();
+        if (fd < 0) all_have_fd = false;
+        else fds.push_back({fd, POLLIN, 0});  // capacity n: no allocation
+      }
+      ::poll(fds.data(), fds.size(), all_have_fd ? 20 : 1);
+    }
+    if (stop.load()) {
+      // Drain what has already arrived (bounded: at most 1 s), as the per-blade threads do.
+      const Clock::time_point until = Clock::now() + std::chrono::seconds(1);
+      bool more = true;
+      while (more && Clock::now() < until) {
+        more = false;
+        for (std::size_t b = 0; b < n; ++b) {
+          if (!active[b]) continue;
+          const ReadStatus r = blades_[b]->step(0);
+          if (r == ReadStatus::frame || r == ReadStatus::dropped) more = true;
+        }
+      }
+    }
+    for (std::size_t b = 0; b < n; ++b)
+      if (active[b]) blades_[b]->close();
+  });
+  loop.join();
+  return result;
+}
+
 RunResult Service::run(const std::atomic<bool>& stop) {
+  if (options_.event_loop) return run_event_loop(stop);
   RunResult result;
   std::mutex mutex;
   std::vector<std::thread> threads;
@@ -248,15 +330,7 @@ RunResult Service::run(const std::atomic<bool>& stop) {
     Blade* blade = blade_ptr.get();
     const int priority = options_.realtime_priority;
     threads.emplace_back([blade, priority, &stop, &result, &mutex] {
-      if (priority > 0) {
-        sched_param param{};
-        param.sched_priority = priority;
-        if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); rc != 0) {
-          const std::lock_guard<std::mutex> lock(mutex);
-          result.notes.push_back(fmt::format("blade '{}': SCHED_FIFO priority {} refused ({}); running as a normal thread",
-                                             blade->name(), priority, std::strerror(rc)));
-        }
-      }
+      set_realtime(priority, fmt::format("blade '{}'", blade->name()), mutex, result);
       ReadStatus status = ReadStatus::idle;
       while (!stop.load(std::memory_order_relaxed)) {
         status = blade->step(20);
@@ -272,12 +346,7 @@ RunResult Service::run(const std::atomic<bool>& stop) {
         }
       }
       blade->close();
-      if (status == ReadStatus::failed) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        result.failed = true;
-        result.input_error = result.input_error || blade->source().input_error();
-        result.errors.push_back(fmt::format("blade '{}': {}", blade->name(), blade->source().error()));
-      }
+      if (status == ReadStatus::failed) record_failure(*blade, mutex, result);
     });
   }
   for (auto& t : threads) t.join();

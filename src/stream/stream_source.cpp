@@ -52,6 +52,7 @@ class MbdynSource final : public Source {
   }
 
   std::string describe() const override { return peer_.describe(); }
+  int wait_fd() const noexcept override { return peer_.connected() ? peer_.fd() : -1; }
 
   ReadStatus next(int timeout_ms) noexcept override {
     if (!peer_.connected()) return establish(timeout_ms);
@@ -62,7 +63,7 @@ class MbdynSource final : public Source {
     ssize_t n = ::recv(fd, dst + filled_, bytes - filled_, MSG_DONTWAIT);
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
       pollfd p{fd, POLLIN, 0};
-      const int ready = ::poll(&p, 1, timeout_ms);
+      const int ready = timeout_ms > 0 ? ::poll(&p, 1, timeout_ms) : 0;  // 0: recv has just said
       if (ready <= 0) {
         if (seconds_since(last_data_, Clock::now()) > options_.idle_timeout) {
           stats_.timeouts.fetch_add(1, std::memory_order_relaxed);
@@ -168,12 +169,13 @@ class UdpSource final : public Source {
   }
   ~UdpSource() override { close_fd(fd_); }
   std::string describe() const override { return "udp " + bound_name(fd_, endpoint_); }
+  int wait_fd() const noexcept override { return fd_; }
 
   ReadStatus next(int timeout_ms) noexcept override {
     ssize_t n = ::recv(fd_, datagram_.data(), datagram_.size(), MSG_DONTWAIT);
     if (n < 0) {
       pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, timeout_ms) <= 0) {
+      if (timeout_ms <= 0 || ::poll(&p, 1, timeout_ms) <= 0) {  // timeout 0: recv has just said
         if (seconds_since(last_data_, Clock::now()) > (got_any_ ? options_.idle_timeout : options_.connect_timeout)) {
           stats_.timeouts.fetch_add(1, std::memory_order_relaxed);
           last_data_ = Clock::now();

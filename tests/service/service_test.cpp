@@ -274,6 +274,42 @@ TEST(ServeReplay, SeveralBladesInOneProcess) {
   EXPECT_EQ(s["blades"][1]["name"], "B");
 }
 
+// One event loop for all blades (--event-loop, with and without --busy-poll): a TCP input
+// that waits for its peer, a UDP input and a paced replay on one thread, every frame of each
+// equal to the offline reconstruction, bit for bit.
+TEST(ServeEventLoop, TcpUdpAndReplayBladesOnOneThreadEqualTheOfflineReconstruction) {
+  Case c;
+  for (const bool busy : {false, true}) {
+    const int tcp = free_port(SOCK_STREAM), udp = free_port(SOCK_DGRAM);
+    const fs::path a = c.dir.path / "a.csv", b = c.dir.path / "b.csv", r = c.dir.path / "r.csv";
+    const fs::path stats = c.dir.path / "stats.json";
+    for (const fs::path& f : {a, b, r}) fs::remove(f);
+    std::vector<std::string> args{
+        "serve", "--event-loop", "--stats-json", stats.string(), "--connect-timeout", "20", "--blade",
+        fmt::format("config={},input=mbdyn://127.0.0.1:{}?listen&time,log={},name=tcp", kExample, tcp, a.string()),
+        "--blade", fmt::format("config={},input=udp://127.0.0.1:{},log={},name=udp", kExample, udp, b.string()),
+        "--blade", fmt::format("config={},input=replay:{}?rate=500,log={},name=replay", kExample, c.strains.string(), r.string())};
+    if (busy) args.push_back("--busy-poll");
+    Process serve(args, c.dir.path, busy ? "serve-busy" : "serve");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // UDP: the receiver must be bound first
+    Process to_tcp({"replay", "--strains", c.strains.string(), "--as", fmt::format("mbdyn://127.0.0.1:{}?time", tcp),
+                    "--connect-timeout", "20"},
+                   c.dir.path, "replay-tcp");
+    Process to_udp({"replay", "--strains", c.strains.string(), "--as", fmt::format("udp://127.0.0.1:{}", udp), "--rate",
+                    "2000"},
+                   c.dir.path, "replay-udp");
+    EXPECT_EQ(to_tcp.wait(), 0) << to_tcp.err();
+    EXPECT_EQ(to_udp.wait(), 0) << to_udp.err();
+    EXPECT_EQ(serve.wait(), 0) << serve.err();
+    EXPECT_EQ(rows(a), rows(c.offline)) << "busy " << busy;
+    EXPECT_EQ(rows(b), rows(c.offline)) << "busy " << busy;
+    EXPECT_EQ(rows(r), rows(c.offline)) << "busy " << busy;
+    const nlohmann::json st = stats_of(stats);
+    EXPECT_EQ(st["frames"], 3 * c.frames);
+    EXPECT_EQ(st["drops"], 0);
+  }
+}
+
 // ---- fault injection ------------------------------------------------------------------------
 
 /// The test plays MBDyn with `create, no`: it connects to serve's listening socket.
@@ -567,6 +603,9 @@ TEST(ServeCli, BadInputIsReportedWithExitStatus2) {
   Process r({"serve", "-c", kExample, "--input", "replay:" + (dir.path / "missing.csv").string()}, dir.path, "r");
   EXPECT_EQ(r.wait(), 2);
   EXPECT_NE(r.err().find("missing.csv"), std::string::npos) << r.err();
+  Process b({"serve", "-c", kExample, "--input", "udp://127.0.0.1:0", "--busy-poll"}, dir.path, "b");
+  EXPECT_GE(b.wait(), 100);  // a malformed command line (main.cpp's exit statuses)
+  EXPECT_NE(b.err().find("--busy-poll requires --event-loop"), std::string::npos) << b.err();
 }
 
 // ---- simulate --history (the input of the figures 5.52-5.54 reproduction) -----------------------------

@@ -409,6 +409,52 @@ TEST(BladeMbdyn, RecordsSplitAcrossReadsGarbageOutOfOrderAndACutRecord) {
   }
 }
 
+// A burst: 150 records and a partial one in one send (ending mid-record), then the rest of
+// the last record: every record comes out once, in order, with its own values.
+TEST(BladeMbdyn, ABurstOfRecordsIsReadInBatchesAndEveryRecordComesOutInOrder) {
+  TempDir dir;
+  const fs::path sock = dir.path / "in.sock";
+  BladeSpec spec{"b", kExample, "mbdyn+unix://" + sock.string() + "?listen&time", "",
+                 (dir.path / "log.csv").string()};
+  ServiceOptions options;
+  options.idle_timeout = 5;
+  Blade blade(0, spec, options);
+  const int n = blade.model().n_channels;
+  const Eigen::VectorXd e = example_strains(1.0);
+  const int records = 151;
+  std::vector<double> all;
+  for (int k = 0; k < records; ++k) {
+    all.push_back(0.001 * k);
+    for (int i = 0; i < n; ++i) all.push_back((1.0 + 0.01 * k) * e[i]);
+  }
+  const std::size_t bytes = all.size() * sizeof(double), record_bytes = bytes / records;
+  std::thread peer([&] {
+    const int fd = connect_unix(sock);
+    ASSERT_GE(fd, 0);
+    const char* data = reinterpret_cast<const char*>(all.data());
+    const std::size_t first = 150 * record_bytes + 7;
+    for (std::size_t sent = 0; sent < first;) sent += static_cast<std::size_t>(::send(fd, data + sent, first - sent, 0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    ::send(fd, data + first, bytes - first, 0);
+    ::close(fd);
+  });
+  std::vector<double> times;
+  ReadStatus s = ReadStatus::idle;
+  while ((s = step_until_event(blade, 3000)) == ReadStatus::frame) times.push_back(blade.source().time());
+  peer.join();
+  blade.close();
+  EXPECT_EQ(s, ReadStatus::ended);
+  ASSERT_EQ(times.size(), static_cast<std::size_t>(records));
+  for (int k = 0; k < records; ++k) EXPECT_DOUBLE_EQ(times[static_cast<std::size_t>(k)], 0.001 * k) << k;
+  EXPECT_EQ(blade.stats().bad_frames.load(), 0u);
+  // Each frame is its own record's: w scales with (1 + 0.01 k) (nearly linear reconstruction).
+  const ShapeCsv log = read_shape_csv(dir.path / "log.csv");
+  const auto P = static_cast<std::size_t>(blade.model().n_points());
+  ASSERT_EQ(log.rows.size(), records * P);
+  for (std::size_t k : {std::size_t{63}, std::size_t{64}, std::size_t{128}, std::size_t{150}})
+    EXPECT_NEAR(log.rows[k * P].w, (1.0 + 0.01 * static_cast<double>(k)) * log.rows[0].w, 1e-3 * std::fabs(log.rows[0].w)) << k;
+}
+
 TEST(BladeMbdyn, APeerThatNeverConnectsTimesOut) {
   TempDir dir;
   BladeSpec spec{"b", kExample, "mbdyn+unix://" + (dir.path / "never.sock").string() + "?listen"};

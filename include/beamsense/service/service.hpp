@@ -60,6 +60,13 @@ struct ServiceOptions {
   /// > 0: run the blade threads SCHED_FIFO at this priority (needs CAP_SYS_NICE; when refused,
   /// a note is added to RunResult::notes and the threads stay normal).
   int realtime_priority = 0;
+  /// One thread runs every blade (an event loop polling all inputs together) instead of one
+  /// thread per blade: fewer threads, wake-ups and context switches on a machine with few
+  /// cores (docs/realtime.md "Latency without real-time priority").
+  bool event_loop = false;
+  /// With event_loop: the loop never sleeps in poll() but spins over the inputs, taking one
+  /// core whole; the wake-up of a sleeping thread is gone from every record's path.
+  bool busy_poll = false;
 };
 
 /// Something that shows frames live (the HTTP live view). Called on the blade's thread.
@@ -143,8 +150,9 @@ class Service {
   explicit Service(ServiceOptions options);
   ~Service();
   void set_publisher(FramePublisher* publisher);
-  /// One thread per blade until every input has ended or `stop` becomes true; then each
-  /// blade drains what has already arrived (at most 1 s) and closes its sinks.
+  /// One thread per blade (or one event loop for all: ServiceOptions::event_loop) until every
+  /// input has ended or `stop` becomes true; then each blade drains what has already arrived
+  /// (at most 1 s) and closes its sinks.
   RunResult run(const std::atomic<bool>& stop);
   /// {"uptime_s", "frames", "drops", "bad_frames", ..., "latency_us": {p50, p99, max}, "blades": [...]}
   std::string stats_json() const;
@@ -153,6 +161,8 @@ class Service {
   const std::vector<std::unique_ptr<Blade>>& blades() const { return blades_; }
 
  private:
+  RunResult run_event_loop(const std::atomic<bool>& stop);
+
   ServiceOptions options_;
   std::vector<std::unique_ptr<Blade>> blades_;
   stream::Clock::time_point started_;

@@ -155,6 +155,10 @@ class Source {
   bool input_error() const { return input_error_; }
   /// "127.0.0.1:PORT" or the socket path actually bound / connected, for messages.
   virtual std::string describe() const = 0;
+  /// The descriptor that becomes readable when next() has something to do (the connection or
+  /// the bound UDP socket), or -1 when there is none now (a replay, a peer not yet reached):
+  /// the service's single event loop polls these together.
+  virtual int wait_fd() const noexcept { return -1; }
 
  protected:
   Source(const SourceOptions& options, StreamStats& stats);
