@@ -367,44 +367,24 @@ SensorLayout three_fibres(const std::vector<double>& stations, double R) {
 }
 }  // namespace
 
+// Both schemes give the circular arc of a constant curvature to round-off; the fourth-order
+// one on both of its paths: the branch-free series (rotation per step below 0.5 rad) and the
+// library functions beyond (3 steps of a 229-degree arc turn 1.3 rad each), with the output
+// points' nodes in between.
 TEST(ExactKinematics, ConstantCurvatureGivesACircularArc) {
   const double L = 1.0, R = 0.01;
-  for (double kappa : {0.5, 2.0, 4.0}) {  // up to a 229-degree arc
-    ModeSets modes{std::make_shared<CantileverBendingModes>(L, 0), constant_curvature_mode(L),
-                   std::make_shared<CantileverTorsionModes>(L, 0)};
-    ModelOptions opt;
-    opt.kinematics = Kinematics::exact;
-    opt.integration_order = 2;  // (order 4: the next test)
-    opt.output_points = {0.5, L};
-    opt.integration_steps = 10;  // exact for constant curvature: no refinement needed
-    const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
-    Eigen::VectorXd ch(model.n_channels);
-    layout_strains(model.layout, [&](double) { AxisState s; s.ddw = kappa; return s; }, ch);
-    Workspace ws(model);
-    ASSERT_TRUE(solve(model, ws, ch).ok());
-    for (int p = 0; p < model.n_points(); ++p) {
-      const double s = model.points[p];
-      EXPECT_NEAR(ws.shape.w[p], (1 - std::cos(kappa * s)) / kappa, 1e-9) << "kappa " << kappa << " s " << s;
-      EXPECT_NEAR(ws.shape.u[p], std::sin(kappa * s) / kappa - s, 1e-9);
-      EXPECT_NEAR(ws.shape.v[p], 0.0, 1e-12);
-    }
-  }
-}
-
-// The fourth-order scheme keeps the arc too, on both of its paths: the branch-free series
-// (rotation per step below 0.5 rad) and the library functions beyond (3 steps of a 229-degree
-// arc turn 1.3 rad each), with the output points' nodes in between.
-TEST(ExactKinematics, FourthOrderGivesTheCircularArcOnBothPaths) {
-  const double L = 1.0, R = 0.01;
-  for (int steps : {10, 3})
-    for (double kappa : {0.5, 2.0, 4.0}) {
+  struct Scheme {
+    int order, steps;
+  };
+  for (const Scheme scheme : {Scheme{2, 10}, Scheme{4, 10}, Scheme{4, 3}})
+    for (double kappa : {0.5, 2.0, 4.0}) {  // up to a 229-degree arc
       ModeSets modes{std::make_shared<CantileverBendingModes>(L, 0), constant_curvature_mode(L),
                      std::make_shared<CantileverTorsionModes>(L, 0)};
       ModelOptions opt;
       opt.kinematics = Kinematics::exact;
-      opt.integration_order = 4;
+      opt.integration_order = scheme.order;
       opt.output_points = {0.5, L};
-      opt.integration_steps = steps;
+      opt.integration_steps = scheme.steps;  // exact for constant curvature: no refinement needed
       const Model model = build_model(Beam{L, {}}, three_fibres({0.2, 0.4, 0.6}, R), modes, opt);
       Eigen::VectorXd ch(model.n_channels);
       layout_strains(model.layout, [&](double) { AxisState s; s.ddw = kappa; return s; }, ch);
@@ -412,10 +392,12 @@ TEST(ExactKinematics, FourthOrderGivesTheCircularArcOnBothPaths) {
       ASSERT_TRUE(solve(model, ws, ch).ok());
       for (int p = 0; p < model.n_points(); ++p) {
         const double s = model.points[p];
-        EXPECT_NEAR(ws.shape.w[p], (1 - std::cos(kappa * s)) / kappa, 1e-9) << "kappa " << kappa << " steps " << steps;
-        EXPECT_NEAR(ws.shape.u[p], std::sin(kappa * s) / kappa - s, 1e-9) << "kappa " << kappa << " steps " << steps;
-        EXPECT_NEAR(ws.shape.v[p], 0.0, 1e-12);
-        EXPECT_NEAR(ws.shape.dw[p], std::tan(kappa * s), 1e-9 * (1 + std::abs(std::tan(kappa * s))));
+        const std::string at = "order " + std::to_string(scheme.order) + " steps " + std::to_string(scheme.steps) +
+                               " kappa " + std::to_string(kappa) + " s " + std::to_string(s);
+        EXPECT_NEAR(ws.shape.w[p], (1 - std::cos(kappa * s)) / kappa, 1e-9) << at;
+        EXPECT_NEAR(ws.shape.u[p], std::sin(kappa * s) / kappa - s, 1e-9) << at;
+        EXPECT_NEAR(ws.shape.v[p], 0.0, 1e-12) << at;
+        EXPECT_NEAR(ws.shape.dw[p], std::tan(kappa * s), 1e-9 * (1 + std::abs(std::tan(kappa * s)))) << at;
       }
     }
 }

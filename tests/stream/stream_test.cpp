@@ -350,14 +350,20 @@ int connect_unix(const fs::path& path) {
   return -1;
 }
 
+/// A blade of the example that listens on the UNIX socket `sock` (records with times) and logs
+/// to `log`; 5 s idle timeout.
+std::unique_ptr<Blade> listening_blade(const fs::path& sock, const fs::path& log) {
+  BladeSpec spec{"b", kExample, "mbdyn+unix://" + sock.string() + "?listen&time", "", log.string()};
+  ServiceOptions options;
+  options.idle_timeout = 5;
+  return std::make_unique<Blade>(0, spec, options);
+}
+
 TEST(BladeMbdyn, RecordsSplitAcrossReadsGarbageOutOfOrderAndACutRecord) {
   TempDir dir;
   const fs::path sock = dir.path / "in.sock";
-  BladeSpec spec{"b", kExample, "mbdyn+unix://" + sock.string() + "?listen&time", "",
-                 (dir.path / "log.csv").string()};
-  ServiceOptions options;
-  options.idle_timeout = 5;
-  Blade blade(0, spec, options);
+  const std::unique_ptr<Blade> listening = listening_blade(sock, dir.path / "log.csv");
+  Blade& blade = *listening;
   const int n = blade.model().n_channels;
   const Eigen::VectorXd e = example_strains(1.0);
   std::vector<double> record(static_cast<std::size_t>(n + 1));
@@ -411,14 +417,11 @@ TEST(BladeMbdyn, RecordsSplitAcrossReadsGarbageOutOfOrderAndACutRecord) {
 
 // A burst: 150 records and a partial one in one send (ending mid-record), then the rest of
 // the last record: every record comes out once, in order, with its own values.
-TEST(BladeMbdyn, ABurstOfRecordsIsReadInBatchesAndEveryRecordComesOutInOrder) {
+TEST(BladeMbdyn, ABurstOfRecordsComesOutWholeOnceAndInOrder) {
   TempDir dir;
   const fs::path sock = dir.path / "in.sock";
-  BladeSpec spec{"b", kExample, "mbdyn+unix://" + sock.string() + "?listen&time", "",
-                 (dir.path / "log.csv").string()};
-  ServiceOptions options;
-  options.idle_timeout = 5;
-  Blade blade(0, spec, options);
+  const std::unique_ptr<Blade> listening = listening_blade(sock, dir.path / "log.csv");
+  Blade& blade = *listening;
   const int n = blade.model().n_channels;
   const Eigen::VectorXd e = example_strains(1.0);
   const int records = 151;
