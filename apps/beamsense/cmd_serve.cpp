@@ -79,8 +79,8 @@ void setup(CLI::App& sub, ServeOptions& o) {
                "run every blade on one thread that polls all inputs together, instead of a thread per blade "
                "(fewer wake-ups and context switches on a machine with few cores; docs/realtime.md)");
   sub.add_flag("--busy-poll", o.service.busy_poll,
-               "with --event-loop: never sleep, spin over the inputs (takes one core whole; the lowest latency "
-               "without real-time priority)")
+               "with --event-loop: never sleep, spin over the inputs (takes one core whole: the lowest receipt-to-output "
+               "latency, but where the acquisition shares the cores the end-to-end delay grows; docs/realtime.md)")
       ->needs(event_loop);
   sub.add_option("--stats-json", o.stats_json, "write the final statistics as JSON to this file on exit");
 }

@@ -157,6 +157,17 @@ int main(int argc, char** argv) {
   }
   if (transport == "udp") std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
+  const auto total = static_cast<std::int64_t>(std::llround(seconds * rate));
+  const Clock::time_point start = Clock::now() + std::chrono::milliseconds(300);
+  // End to end: when each frame was handed to send() and when its output datagram reached
+  // the collector (ns since start), to tell serve's own latency from the whole path's.
+  std::vector<std::unique_ptr<std::atomic<std::int64_t>[]>> sent_at;
+  std::vector<std::vector<double>> end_to_end_us(static_cast<std::size_t>(blades));
+  for (int b = 0; b < blades; ++b) {
+    sent_at.push_back(std::make_unique<std::atomic<std::int64_t>[]>(static_cast<std::size_t>(total)));
+    end_to_end_us[static_cast<std::size_t>(b)].reserve(static_cast<std::size_t>(total));
+  }
+  const auto since_start = [&] { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(); };
   std::atomic<bool> done{false};
   std::vector<std::atomic<std::uint64_t>> received(static_cast<std::size_t>(blades));
   std::thread collector([&] {
@@ -168,17 +179,21 @@ int main(int argc, char** argv) {
       if (::poll(p.data(), p.size(), 50) <= 0) continue;
       for (std::size_t b = 0; b < p.size(); ++b)
         while (::recv(out_fds[b], buf.data(), buf.size(), MSG_DONTWAIT) > 0) {
+          const std::int64_t now = since_start();
           stream::UdpHeader h;
-          if (stream::decode_header(buf.data(), buf.size(), h) && !(h.flags & stream::udp_flag_end))
+          if (stream::decode_header(buf.data(), buf.size(), h) && !(h.flags & stream::udp_flag_end)) {
             received[b].fetch_add(1);
+            const std::int64_t k = std::llround(h.time * rate);  // the record's time is k / rate
+            auto& e2e = end_to_end_us[b];
+            if (k >= 0 && k < total && e2e.size() < e2e.capacity())
+              e2e.push_back(1e-3 * static_cast<double>(now - sent_at[b][static_cast<std::size_t>(k)].load(std::memory_order_relaxed)));
+          }
         }
     }
   });
 
-  const auto total = static_cast<std::int64_t>(std::llround(seconds * rate));
   std::vector<std::int64_t> sent(static_cast<std::size_t>(blades), 0);
   std::vector<double> worst_late_us(static_cast<std::size_t>(blades), 0);
-  const Clock::time_point start = Clock::now() + std::chrono::milliseconds(300);
   std::vector<std::thread> senders;
   for (int b = 0; b < blades; ++b)
     senders.emplace_back([&, b] {
@@ -210,6 +225,7 @@ int main(int argc, char** argv) {
         const double late = std::chrono::duration<double, std::micro>(Clock::now() - due).count();
         if (late > worst_late_us[b]) worst_late_us[b] = late;
         const double* f = frames.data() + static_cast<std::size_t>(k % period) * n;
+        sent_at[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)].store(since_start(), std::memory_order_relaxed);
         bool ok = false;
         if (transport == "tcp") {
           record[0] = static_cast<double>(k) / rate;
@@ -278,6 +294,15 @@ int main(int argc, char** argv) {
              "", all_drops, stats["bad_frames"].get<std::uint64_t>(), stats["out_of_order"].get<std::uint64_t>(),
              stats["latency_us"]["p50"].get<double>(), stats["latency_us"]["p99"].get<double>(),
              stats["latency_us"]["max"].get<double>());
+  std::vector<double> e2e;
+  for (const auto& v : end_to_end_us) e2e.insert(e2e.end(), v.begin(), v.end());
+  if (!e2e.empty()) {
+    std::sort(e2e.begin(), e2e.end());
+    const auto at = [&](double q) { return e2e[static_cast<std::size_t>(q * static_cast<double>(e2e.size() - 1))]; };
+    fmt::print("end to end (the sender's send() to the collector's recv(), the benchmark's threads included): "
+               "p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us over {} frames\n",
+               at(0.5), at(0.99), e2e.back(), e2e.size());
+  }
   fmt::print("serve CPU: {:.2f} s user+system in {:.1f} s wall = {:.1f} % of one core ({:.2f} us per frame)\n", cpu,
              wall, 100.0 * cpu / wall, 1e6 * cpu / (blades * seconds * rate));
   std::error_code ec;

@@ -65,7 +65,8 @@ struct ServiceOptions {
   /// cores (docs/realtime.md "Latency without real-time priority").
   bool event_loop = false;
   /// With event_loop: the loop never sleeps in poll() but spins over the inputs, taking one
-  /// core whole; the wake-up of a sleeping thread is gone from every record's path.
+  /// core whole; the wake-up of a sleeping thread is gone from every record's path, but a
+  /// sender or DAQ process on the same cores gets less CPU (docs/realtime.md: end to end).
   bool busy_poll = false;
 };
 
