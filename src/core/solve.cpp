@@ -188,12 +188,6 @@ struct SeriesOrLibrary {
   ExpCoefficients operator()(double t2) const { return exp_coefficients(t2); }
 };
 
-/// W e1 and W^2 e1 for W = [w]x: (0, w3, -w2) and (-(w2^2 + w3^2), w1 w2, w1 w3).
-inline Eigen::Vector3d we1(const Eigen::Vector3d& w) { return {0.0, w.z(), -w.y()}; }
-inline Eigen::Vector3d w2e1(const Eigen::Vector3d& w) {
-  return {-(w.y() * w.y() + w.z() * w.z()), w.x() * w.y(), w.x() * w.z()};
-}
-
 // The exact kinematics' passes over samples and intervals are plain loops over arrays; on
 // x86-64 they are compiled twice, for AVX2/FMA (x86-64-v3) and the baseline, and the loader
 // picks the one the CPU runs (GCC/Clang function multiversioning). Eigen's own kernels are
@@ -288,6 +282,7 @@ inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
 inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 inline double squared_norm(V3 a) { return a.x * a.x + a.y * a.y + a.z * a.z; }
+/// W e1 and W^2 e1 for W = [w]x: (0, w3, -w2) and (-(w2^2 + w3^2), w1 w2, w1 w3).
 inline V3 we1(V3 w) { return {0.0, w.z, -w.y}; }
 inline V3 w2e1(V3 w) { return {-(w.y * w.y + w.z * w.z), w.x * w.y, w.x * w.z}; }
 
