@@ -142,18 +142,32 @@ void fill_nan(Shape& shape) {
 
 /// cos and sin of x: Taylor polynomials for |x| <= 0.5 (truncation below 1e-16; the
 /// elastic twist of a blade rarely leaves that range), the library functions otherwise.
-inline void sincos_moderate(double x, double& c, double& s) {
-  if (std::abs(x) > 0.5) {
-    c = std::cos(x);
-    s = std::sin(x);
-    return;
-  }
+/// The series alone (valid for |x| <= 0.5): branch-free, so that a loop of them vectorises.
+inline void sincos_series(double x, double& c, double& s) {
   // Horner in x^2 with coefficients (-1)^n / (2n+1)! and (-1)^n / (2n)!: no division.
   const double x2 = x * x;
   s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
           x2 * (1.0 / 6227020800 + x2 * (-1.0 / 1307674368000))))))));
   c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
           x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200 + x2 * (1.0 / 20922789888000))))))));
+}
+inline void sincos_moderate(double x, double& c, double& s) {
+  if (std::abs(x) > 0.5) {
+    c = std::cos(x);
+    s = std::sin(x);
+    return;
+  }
+  sincos_series(x, c, s);
+}
+
+/// The material curvature's bending part (-a_zeta, a_eta), a = R_b [v'', w''], from cos/sin of
+/// theta and of phi (b = theta + phi by the angle sum).
+inline void bending_curvature(double cos_theta, double sin_theta, double cp, double sp, double ddv, double ddw,
+                              double& ky, double& kz) {
+  const double c = cos_theta * cp - sin_theta * sp;
+  const double s = sin_theta * cp + cos_theta * sp;
+  ky = s * ddv - c * ddw;  // -a_zeta
+  kz = c * ddv + s * ddw;  // a_eta
 }
 
 /// The coefficients of exp([w]x) = I + a1 W + a2 W^2 and of the left Jacobian
@@ -257,17 +271,11 @@ bool sample_curvatures(Eigen::Index n, const double* __restrict ddv, const doubl
                        double* __restrict ky, double* __restrict kz) {
   int beyond = 0;  // an integer OR reduction vectorises; a max of doubles does not (NaN rules)
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = phi[i], x2 = x * x;
-    const double sp = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
-                      x2 * (1.0 / 6227020800 + x2 * (-1.0 / 1307674368000))))))));
-    const double cp = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
-                      x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200 + x2 * (1.0 / 20922789888000))))))));
-    const double c = cos_theta[i] * cp - sin_theta[i] * sp;
-    const double s = sin_theta[i] * cp + cos_theta[i] * sp;
+    double cp, sp;
+    sincos_series(phi[i], cp, sp);
     kx[i] = dtheta[i] + dphi[i];
-    ky[i] = s * ddv[i] - c * ddw[i];   // -a_zeta
-    kz[i] = c * ddv[i] + s * ddw[i];   // a_eta
-    beyond |= !(std::abs(x) <= 0.5);
+    bending_curvature(cos_theta[i], sin_theta[i], cp, sp, ddv[i], ddw[i], ky[i], kz[i]);
+    beyond |= !(std::abs(phi[i]) <= 0.5);
   }
   return beyond != 0;
 }
@@ -353,32 +361,13 @@ struct Order4Samples {
 /// Every interval's step by the series alone (valid where |W|^2, |Wm|^2 < 0.25); returns
 /// whether some interval is beyond, so that the caller redoes those.
 BEAMSENSE_VECTOR_CLONES
-bool order4_steps(const Order4Samples& samples, double* __restrict table) {
-  // Local copies of the pointers: loop invariants that the stores cannot alias.
-  const double* __restrict kx = samples.kx;
-  const double* __restrict ky = samples.ky;
-  const double* __restrict kz = samples.kz;
-  const double* __restrict eps = samples.eps;
-  const double* __restrict ddv = samples.ddv;
-  const double* __restrict ddw = samples.ddw;
-  const double* __restrict grid = samples.grid;
-  const Eigen::Index n = samples.n;
+bool order4_steps(const Order4Samples samples, double* __restrict table) {
   int beyond = 0;
   // The 16 output columns never overlap (stride n): without the pragma, GCC's alias checks
-  // between them exceed its limit and the loop stays scalar.
+  // between them exceed its limit and the loop stays scalar (`samples` by value: its pointers
+  // are then loop invariants).
 #pragma GCC ivdep
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index c = n + 1 + j;
-    Order4Interval in;
-    in.k0 = V3{kx[j], ky[j], kz[j]};
-    in.km = V3{kx[c], ky[c], kz[c]};
-    in.k1 = V3{kx[j + 1], ky[j + 1], kz[j + 1]};
-    in.h = grid[j + 1] - grid[j];
-    in.eps0 = eps[j], in.epsm = eps[c], in.eps1 = eps[j + 1];
-    in.v0 = ddv[j], in.vm = ddv[c], in.v1 = ddv[j + 1];
-    in.w0 = ddw[j], in.wm = ddw[c], in.w1 = ddw[j + 1];
-    beyond |= order4_interval(in, SeriesOnly{}, table + j, n);
-  }
+  for (Eigen::Index j = 0; j < samples.n; ++j) beyond |= order4_interval(samples.at(j), SeriesOnly{}, table + j, samples.n);
   return beyond != 0;
 }
 
@@ -452,23 +441,15 @@ void integrate_exact_fourth_order(const Model& m, Workspace& ws) {
   if (large_twist) {  // rare: an elastic twist beyond 0.5 rad
     for (Eigen::Index i = 0; i < samples; ++i) {
       if (std::abs(ws.grid_phi[i]) <= 0.5) continue;  // (NaN is redone too, and stays NaN)
-      const double cp = std::cos(ws.grid_phi[i]), sp = std::sin(ws.grid_phi[i]);
-      const double c = m.grid_cos_theta[i] * cp - m.grid_sin_theta[i] * sp;
-      const double s = m.grid_sin_theta[i] * cp + m.grid_cos_theta[i] * sp;
-      ky[i] = s * ws.grid_ddv[i] - c * ws.grid_ddw[i];
-      kz[i] = c * ws.grid_ddv[i] + s * ws.grid_ddw[i];
+      bending_curvature(m.grid_cos_theta[i], m.grid_sin_theta[i], std::cos(ws.grid_phi[i]), std::sin(ws.grid_phi[i]),
+                        ws.grid_ddv[i], ws.grid_ddw[i], ky[i], kz[i]);
     }
   }
   const Order4Samples in{kx, ky, kz, ws.grid_stretch.data(), ws.grid_ddv.data(), ws.grid_ddw.data(), m.grid.data(),
                          intervals};
   double* table = ws.step_table.data();
-  if (order4_steps(in, table)) {  // rare: a rotation beyond 0.5 rad in one step
-    for (Eigen::Index j = 0; j < intervals; ++j) {
-      const Order4Interval one = in.at(j);
-      if (order4_interval(one, SeriesOnly{}, table + j, intervals))
-        order4_interval(one, SeriesOrLibrary{}, table + j, intervals);
-    }
-  }
+  if (order4_steps(in, table))  // rare: a rotation beyond 0.5 rad in one step
+    for (Eigen::Index j = 0; j < intervals; ++j) order4_interval(in.at(j), SeriesOrLibrary{}, table + j, intervals);
 
   order4_product(intervals, table, m.grid.data(), m.beam.twist.theta(0.0), ws.node_state.data());
 
