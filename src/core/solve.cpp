@@ -361,13 +361,13 @@ struct Order4Samples {
 /// Every interval's step by the series alone (valid where |W|^2, |Wm|^2 < 0.25); returns
 /// whether some interval is beyond, so that the caller redoes those.
 BEAMSENSE_VECTOR_CLONES
-bool order4_steps(const Order4Samples samples, double* __restrict table) {
+bool order4_steps(const Order4Samples& samples, double* __restrict table) {
+  const Order4Samples in = samples;  // a local copy: its pointers are loop invariants
   int beyond = 0;
   // The 16 output columns never overlap (stride n): without the pragma, GCC's alias checks
-  // between them exceed its limit and the loop stays scalar (`samples` by value: its pointers
-  // are then loop invariants).
+  // between them exceed its limit and the loop stays scalar.
 #pragma GCC ivdep
-  for (Eigen::Index j = 0; j < samples.n; ++j) beyond |= order4_interval(samples.at(j), SeriesOnly{}, table + j, samples.n);
+  for (Eigen::Index j = 0; j < in.n; ++j) beyond |= order4_interval(in.at(j), SeriesOnly{}, table + j, in.n);
   return beyond != 0;
 }
 
