@@ -19,6 +19,7 @@
 
   const el = (id) => document.getElementById(id);
   let blades = [];            // per blade: { meta, frames, latest, canvases, info, truthSeen, rate }
+  let rotor = null;           // serve --rotor: { meta, frames, start, latest, disc, plane, tips, info }
   let metaText = '';
   let totalFrames = 0;
   const receipts = [];        // performance.now() of recent messages, for frames/s
@@ -221,6 +222,160 @@
       buildLegend(blade);
       return blade;
     });
+    rotor = meta.rotor ? buildRotor(meta.rotor, meta.blades) : null;
+  }
+
+  // ---- the rotor panel (serve --rotor) ---------------------------------------------
+  // The disc seen from above, nose up, turning anticlockwise: psi = 0 aft (down), 90 deg on
+  // the advancing side (right). Each blade is drawn at its azimuth psi_k = psi_1 + 2 pi k / N,
+  // its tip dot coloured by the sign of its tip flap w (red up, blue down), its size by |w|.
+  function buildRotor(meta, bladeMetas) {
+    const section = document.createElement('section');
+    section.className = 'blade rotor';
+    section.id = 'rotor';
+    const h2 = document.createElement('h2');
+    h2.textContent = `rotor (${meta.blades} blades)`;
+    const info = document.createElement('span');
+    info.className = 'info';
+    info.textContent = 'no rotor frame yet';
+    h2.appendChild(info);
+    section.appendChild(h2);
+    const grid = document.createElement('div');
+    grid.className = 'plots';
+    const canvas = (cls) => { const c = document.createElement('canvas'); c.className = `plot ${cls}`; c.dataset.series = '0'; c.dataset.draws = '0'; grid.appendChild(c); return c; };
+    const disc = canvas('disc'), plane = canvas('tpp'), tips = canvas('tips');
+    section.appendChild(grid);
+    const legend = document.createElement('div');
+    legend.className = 'legend';
+    const names = bladeMetas.slice(0, meta.blades).map((b) => b.name);
+    names.forEach((n, k) => {
+      const s = document.createElement('span');
+      s.className = 'key';
+      s.innerHTML = `<span class="swatch" style="border-color:${PALETTE[k % PALETTE.length]}"></span>${n}: tip w`;
+      legend.appendChild(s);
+    });
+    [['coning \u03b2\u2080', PLANE_COLOURS[0]], ['longitudinal \u03b2\u2081c', PLANE_COLOURS[1]], ['lateral \u03b2\u2081s', PLANE_COLOURS[2]]].forEach(([n, c]) => {
+      const s = document.createElement('span');
+      s.className = 'key';
+      s.innerHTML = `<span class="swatch" style="border-color:${c}"></span>${n}`;
+      legend.appendChild(s);
+    });
+    section.appendChild(legend);
+    const main = el('blades');
+    main.insertBefore(section, main.firstChild);
+    return { meta, names, frames: [], start: 0, latest: null, disc, plane, tips, info };
+  }
+  const PLANE_COLOURS = ['#1d3557', '#d62728', '#2ca02c'];
+  const DEG = 180 / Math.PI;
+
+  function drawDisc(canvas, r) {
+    const dpr = window.devicePixelRatio || 1;
+    const w = canvas.clientWidth, h = canvas.clientHeight;
+    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
+      canvas.width = Math.round(w * dpr);
+      canvas.height = Math.round(h * dpr);
+    }
+    const ctx = canvas.getContext('2d');
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.clearRect(0, 0, w, h);
+    const f = r.latest;
+    const n = r.meta.blades;
+    const R = r.meta.hub_radius + r.meta.blade_length;
+    const cx = w / 2, cy = h / 2 + 8, scale = (Math.min(w, h - 40) / 2 - 18) / Math.max(R, 1e-9);
+    ctx.font = `bold 13px ${FONT}`;
+    ctx.fillStyle = '#1d232b';
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'top';
+    ctx.fillText('rotor disc from above, tip flap w', 6, 5);
+    ctx.strokeStyle = '#aab3bf';
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    ctx.arc(cx, cy, R * scale, 0, 2 * Math.PI);
+    ctx.stroke();
+    ctx.font = `12px ${FONT}`;
+    ctx.fillStyle = '#47505c';
+    ctx.textAlign = 'center';
+    ctx.fillText('nose', cx, cy - R * scale - 16);
+    ctx.textBaseline = 'bottom';
+    ctx.fillText('tail, \u03c8 = 0', cx, cy + R * scale + 16);
+    ctx.save();
+    ctx.translate(cx + R * scale + 12, cy);
+    ctx.rotate(Math.PI / 2);
+    ctx.textBaseline = 'middle';
+    ctx.fillText('advancing, \u03c8 = 90\u00b0', 0, 0);
+    ctx.restore();
+    ctx.textBaseline = 'middle';
+    if (!f) return 0;
+    let wmax = 0;
+    for (const x of f.tip_w) if (x !== null && isFinite(x)) wmax = Math.max(wmax, Math.abs(x));
+    for (let k = 0; k < n; ++k) {
+      const psi = f.azimuth + 2 * Math.PI * k / n;
+      const ux = Math.sin(psi), uy = Math.cos(psi);  // canvas y grows downwards: psi = 0 is down
+      const r0 = r.meta.hub_radius * scale, r1 = R * scale;
+      ctx.strokeStyle = PALETTE[k % PALETTE.length];
+      ctx.lineWidth = 3;
+      ctx.beginPath();
+      ctx.moveTo(cx + ux * r0, cy + uy * r0);
+      ctx.lineTo(cx + ux * r1, cy + uy * r1);
+      ctx.stroke();
+      const tw = f.tip_w[k];
+      const size = 4 + (wmax > 0 && isFinite(tw) ? 6 * Math.abs(tw) / wmax : 0);
+      ctx.fillStyle = tw > 0 ? '#c62828' : '#1565c0';
+      ctx.beginPath();
+      ctx.arc(cx + ux * r1, cy + uy * r1, size, 0, 2 * Math.PI);
+      ctx.fill();
+      // the blade's number beside its tip, inside the disc; the values are listed top left
+      ctx.fillStyle = '#1d232b';
+      ctx.textAlign = 'center';
+      ctx.fillText(String(k + 1), cx + ux * (r1 - 16) + uy * 10, cy + uy * (r1 - 16) - ux * 10);
+      ctx.textAlign = 'left';
+      ctx.fillText(`${k + 1} ${r.names[k]}: ${isFinite(tw) ? (tw * 1e3).toFixed(1) : '\u2013'} mm`, 6, 26 + 15 * k);
+    }
+    ctx.fillStyle = '#1d232b';
+    ctx.beginPath();
+    ctx.arc(cx, cy, 3, 0, 2 * Math.PI);
+    ctx.fill();
+    canvas.dataset.series = String(n);
+    canvas.dataset.draws = String(Number(canvas.dataset.draws || 0) + 1);
+    return n;
+  }
+
+  function onRotor(msg) {
+    if (!rotor) return;
+    if (rotor.latest && msg.t < rotor.latest.t - 1e-9) { rotor.frames = []; rotor.start = 0; }
+    rotor.frames.push(msg);
+    rotor.latest = msg;
+    while (rotor.start < rotor.frames.length && rotor.frames[rotor.start].t < msg.t - MAX_HISTORY_S) ++rotor.start;
+    if (rotor.start > 1024) { rotor.frames = rotor.frames.slice(rotor.start); rotor.start = 0; }
+    dirty = true;
+  }
+
+  function renderRotor() {
+    const r = rotor;
+    if (!r || !r.latest) return;
+    const f = r.latest;
+    const deg = (x) => (x === null || !isFinite(x) ? '\u2013' : `${(x * DEG).toFixed(3)}\u00b0`);
+    const psi = (((f.azimuth * DEG) % 360) + 360) % 360;
+    r.info.textContent = `t = ${f.t.toFixed(3)} s \u00b7 \u03c8\u2081 = ${psi.toFixed(1)}\u00b0 \u00b7 ` +
+      `tip-path plane: coning ${deg(f.coning)}, longitudinal ${deg(f.longitudinal)}, lateral ${deg(f.lateral)}`;
+    drawDisc(r.disc, r);
+    const t1 = f.t, t0 = t1 - windowSeconds;
+    let first = r.start;
+    while (first < r.frames.length && r.frames[first].t < t0) ++first;
+    const frames = r.frames.slice(first);
+    const times = frames.map((x) => x.t);
+    const range = (series) => {
+      let lo = Infinity, hi = -Infinity;
+      for (const s of series) for (const y of s.ys) if (y !== null && isFinite(y)) { if (y < lo) lo = y; if (y > hi) hi = y; }
+      return niceRange(lo, hi, 5);
+    };
+    const plane = ['coning', 'longitudinal', 'lateral'].map((key, i) => ({
+      xs: times, ys: frames.map((x) => (x[key] === null ? null : x[key] * DEG)), colour: PLANE_COLOURS[i], width: 1.8 }));
+    drawPlot(r.plane, { title: `tip-path plane, last ${windowSeconds} s`, xlabel: 'time t [s]', symbol: '\u03b2', unit: 'deg',
+                        x: { lo: t0, hi: t1 > t0 ? t1 : t0 + 1 }, y: range(plane), series: plane });
+    const tips = r.names.map((n, k) => ({ xs: times, ys: frames.map((x) => x.tip_w[k]), colour: PALETTE[k % PALETTE.length], width: 1.6 }));
+    drawPlot(r.tips, { title: `tip flap w of each blade, last ${windowSeconds} s`, xlabel: 'time t [s]', symbol: 'w', unit: 'm',
+                       x: { lo: t0, hi: t1 > t0 ? t1 : t0 + 1 }, y: range(tips), series: tips });
   }
   function buildLegend(blade) {
     const m = blade.meta;
@@ -271,6 +426,7 @@
   }
 
   function render() {
+    renderRotor();
     for (const blade of blades) {
       const m = blade.meta;
       const latest = blade.latest;
@@ -409,6 +565,7 @@
       if (e.data !== metaText) { metaText = e.data; buildBlades(JSON.parse(e.data)); }
     });
     events.addEventListener('message', (e) => onFrame(JSON.parse(e.data)));
+    events.addEventListener('rotor', (e) => onRotor(JSON.parse(e.data)));
   }
   el('window').addEventListener('change', (e) => { windowSeconds = Number(e.target.value); dirty = true; });
   el('pause').addEventListener('click', (e) => {

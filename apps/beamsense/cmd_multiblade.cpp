@@ -200,8 +200,7 @@ int run(const MultibladeCliOptions& o) {
   // Multiblade coordinates: rows of the per-frame matrix are (point j, quantity q) at 3 j + q.
   const std::vector<std::string> names = mb.coordinate_names();
   std::string text = "time,xi";
-  for (const char* q : {"v", "w", "phi"})
-    for (const std::string& c : names) text += fmt::format(",{}_{}", q, c);
+  for (const std::string& c : multiblade_column_names(mb)) text += "," + c;
   text += '\n';
   Eigen::MatrixXd in(3 * points, n), out(3 * points, mb.coordinates());
   Eigen::VectorXd tips(n);

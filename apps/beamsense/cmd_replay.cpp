@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <csignal>
@@ -32,7 +33,7 @@ using stream::Clock;
 using stream::Endpoint;
 
 struct ReplayOptions {
-  std::string strains, as, config, truth;
+  std::string strains, as, config, truth, azimuth;
   double rate = 0.0;
   double connect_timeout = 60.0;
 };
@@ -52,6 +53,9 @@ void setup(CLI::App& sub, ReplayOptions& o) {
   sub.add_option("--truth", o.truth,
                  "shape CSV of the truth (e.g. from simulate --truth): each record gets v[P], w[P], phi[P] of "
                  "its frame appended, for serve --truth");
+  sub.add_option("--azimuth", o.azimuth,
+                 "CSV 'time,azimuth' (e.g. from fe rotor): each record gets blade 1's azimuth [rad] of its frame "
+                 "after the channels (before any truth), for serve --rotor; its times must be the strain CSV's");
   sub.add_option("--connect-timeout", o.connect_timeout, "seconds to reach the peer (default 60)")
       ->check(CLI::PositiveNumber);
 }
@@ -92,7 +96,26 @@ int run(const ReplayOptions& o) {
         truth(f, 2 * P + p) = r.phi;
       }
   }
-  const Eigen::Index values = n + truth.cols();
+  Eigen::VectorXd azimuth;
+  if (!o.azimuth.empty()) {
+    const StrainCsv a = read_strain_csv(o.azimuth, {"azimuth"});
+    for (const std::string& w : a.warnings) warn(w);
+    if (a.time.size() != csv.time.size())
+      throw InputError(fmt::format("--azimuth '{}': {} rows for the {} frames of '{}'; expected one row per frame",
+                                   o.azimuth, a.time.size(), frames, o.strains));
+    azimuth.resize(frames);
+    for (Eigen::Index f = 0; f < frames; ++f) {
+      const auto i = static_cast<std::size_t>(f);
+      if (a.time[i] != csv.time[i])
+        throw InputError(fmt::format("--azimuth '{}': row {} has time {} where '{}' has {}; expected the same times",
+                                     o.azimuth, f + 2, a.time[i], o.strains, csv.time[i]));
+      if (!std::isfinite(a.values(f, 0)))
+        throw InputError(fmt::format("--azimuth '{}': row {}: azimuth {}; expected a finite angle in rad", o.azimuth,
+                                     f + 2, a.values(f, 0)));
+      azimuth[f] = a.values(f, 0);
+    }
+  }
+  const Eigen::Index values = n + (o.azimuth.empty() ? 0 : 1) + truth.cols();
 
   std::signal(SIGPIPE, SIG_IGN);
   const bool udp = e.kind == Endpoint::Kind::udp;
@@ -123,6 +146,7 @@ int run(const ReplayOptions& o) {
     std::size_t k = 0;
     if (e.with_time && !udp) record[k++] = csv.time[static_cast<std::size_t>(f)];
     for (Eigen::Index c = 0; c < n; ++c) record[k++] = csv.values(f, c);
+    if (azimuth.size() > 0) record[k++] = azimuth[f];
     for (Eigen::Index c = 0; c < truth.cols(); ++c) record[k++] = truth(f, c);
     const bool ok = udp ? datagrams->send(csv.time[static_cast<std::size_t>(f)], record.data(), false) ||
                               errno == ECONNREFUSED  // nobody listening (yet): UDP just loses it

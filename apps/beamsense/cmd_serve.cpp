@@ -31,6 +31,8 @@ struct ServeOptions {
   std::string config, input, output, log, name, http, stats_json, tare;
   bool truth = false;
   std::vector<std::string> blades;
+  bool rotor = false;
+  RotorServiceSpec rotor_outputs;
   ServiceOptions service;
 };
 
@@ -83,6 +85,22 @@ void setup(CLI::App& sub, ServeOptions& o) {
                "latency, but where the acquisition shares the cores the end-to-end delay grows; docs/realtime.md)")
       ->needs(event_loop);
   sub.add_option("--stats-json", o.stats_json, "write the final statistics as JSON to this file on exit");
+  CLI::Option* rotor = sub.add_flag(
+      "--rotor", o.rotor,
+      "the blades are the N blades of one rotor, in --blade order (blade k at psi_1 + 2 pi (k-1)/N): every record carries "
+      "blade 1's azimuth psi_1 [rad] after its channels (a replay CSV: a column 'azimuth'); the frames of one time are "
+      "turned into multiblade coordinates and the tip-path plane (docs/realtime.md \"Rotor\")");
+  sub.add_option("--rotor-log", o.rotor_outputs.log,
+                 "with --rotor: multiblade CSV log time,xi,v_0,v_1c,v_1s,...,phi_d (the columns of beamsense multiblade "
+                 "--out), crash-safe and rotated like --log")
+      ->needs(rotor);
+  sub.add_option("--rotor-tpp", o.rotor_outputs.tpp,
+                 "with --rotor: tip-path plane CSV log time,azimuth,coning,longitudinal,lateral [rad]")
+      ->needs(rotor);
+  sub.add_option("--rotor-output", o.rotor_outputs.output,
+                 "with --rotor: output URI (mbdyn://, mbdyn+unix://, udp://) of records [time,] psi_1, beta_0, beta_1c, "
+                 "beta_1s, then v_0[P], v_1c[P], ..., phi_d[P]")
+      ->needs(rotor);
 }
 
 std::pair<std::string, int> parse_http(const std::string& text) {
@@ -103,13 +121,16 @@ std::pair<std::string, int> parse_http(const std::string& text) {
   return {text.substr(0, colon), port};
 }
 
-/// Hands every frame to the live view (LiveView::publish never blocks nor allocates).
-class LivePublisher final : public FramePublisher {
+/// Hands every frame (and rotor frame) to the live view (LiveView::publish never blocks nor allocates).
+class LivePublisher final : public FramePublisher, public RotorPublisher {
  public:
   explicit LivePublisher(LiveView& view) : view_(view) {}
   void publish(int blade, double time, const double* v, const double* w, const double* phi, const double* truth_v,
                const double* truth_w, const double* truth_phi) noexcept override {
     view_.publish(blade, time, v, w, phi, truth_v, truth_w, truth_phi);
+  }
+  void publish_rotor(const RotorLiveFrame& f) noexcept override {
+    view_.publish_rotor(f.time, f.azimuth, f.tip_flap, f.plane.coning, f.plane.longitudinal, f.plane.lateral);
   }
 
  private:
@@ -130,6 +151,7 @@ int run(const ServeOptions& o) {
     options.blades.push_back(std::move(blade));
   }
   if (!o.http.empty()) (void)parse_http(o.http);
+  if (o.rotor) options.rotor = o.rotor_outputs;
 
   std::signal(SIGPIPE, SIG_IGN);
   struct sigaction action{};
@@ -144,6 +166,10 @@ int run(const ServeOptions& o) {
     fmt::print(stderr, "beamsense: serve: blade '{}': input {} ({} values per record), {} points\n", b->name(),
                b->source().describe(), b->record_values(), b->model().n_points());
   }
+  if (const RotorAssembler* r = service.rotor())
+    fmt::print(stderr, "beamsense: serve: rotor of {} blades (hub radius {} m, blade length {} m, precone {} deg)\n",
+               r->blades(), r->config().options().hub_radius, r->config().options().blade_length,
+               r->config().options().precone * 180.0 / 3.14159265358979323846);
   // Declared after the service: destroyed (server thread joined) before it.
   std::unique_ptr<LiveView> live;
   std::unique_ptr<LivePublisher> publisher;
@@ -152,10 +178,17 @@ int run(const ServeOptions& o) {
     std::vector<LiveBlade> blades;
     for (const auto& b : service.blades())
       blades.push_back(LiveBlade{b->name(), b->model().beam.length, b->model().points, b->model().n_stations});
-    live = std::make_unique<LiveView>(LiveViewOptions{host, port}, std::move(blades));
+    LiveRotor rotor;
+    if (const RotorAssembler* r = service.rotor()) {
+      rotor.blades = r->blades();
+      rotor.hub_radius = r->config().options().hub_radius;
+      rotor.blade_length = r->config().options().blade_length;
+    }
+    live = std::make_unique<LiveView>(LiveViewOptions{host, port}, std::move(blades), rotor);
     live->set_stats([&service] { return service.stats_json(); });
     publisher = std::make_unique<LivePublisher>(*live);
     service.set_publisher(publisher.get());
+    if (RotorAssembler* r = service.rotor()) r->set_publisher(publisher.get());
     fmt::print(stderr, "beamsense: serve: live view at http://{}:{}/\n", host, live->port());
   }
   const RunResult result = service.run(g_stop);

@@ -76,6 +76,13 @@ double MultibladeConfig::azimuth(double psi1, int k) const {
   return psi1 + 2.0 * std::numbers::pi * k / options_.blades;
 }
 
+std::vector<std::string> multiblade_column_names(const MultibladeConfig& config) {
+  std::vector<std::string> columns;
+  for (const char* q : {"v", "w", "phi"})
+    for (const std::string& c : config.coordinate_names()) columns.push_back(std::string(q) + "_" + c);
+  return columns;
+}
+
 MultibladeWorkspace::MultibladeWorkspace(const MultibladeConfig& c)
     : forward(Eigen::MatrixXd::Zero(c.coordinates(), c.blades())),
       inverse(Eigen::MatrixXd::Zero(c.blades(), c.coordinates())) {}

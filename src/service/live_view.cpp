@@ -118,6 +118,11 @@ struct LiveView::Impl {
   LiveViewOptions options;
   std::vector<LiveBlade> blades;
   std::vector<std::unique_ptr<Slot>> slots;
+  LiveRotor rotor;
+  std::unique_ptr<Slot> rotor_slot;  // psi_1, beta_0, beta_1c, beta_1s, tip w[N]
+  Sample rotor_sample;
+  std::uint64_t rotor_last_count = 0;
+  std::string rotor_message;         // latest, for viewers that join
   int listen_fd = -1;
   int wake_read = -1, wake_write = -1;
   int bound_port = 0;
@@ -153,9 +158,14 @@ struct LiveView::Impl {
   std::string stats_body();
 };
 
-LiveView::LiveView(LiveViewOptions options, std::vector<LiveBlade> blades) : impl_(std::make_unique<Impl>()) {
+LiveView::LiveView(LiveViewOptions options, std::vector<LiveBlade> blades, LiveRotor rotor)
+    : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   if (blades.empty()) throw InputError("live view: no blades to show");
+  if (rotor.blades < 0 || rotor.blades > static_cast<int>(blades.size()) || rotor.blades > 64)
+    throw InputError("live view: a rotor of " + std::to_string(rotor.blades) + " blades with " +
+                     std::to_string(blades.size()) + " blades given; expected 0 to " +
+                     std::to_string(std::min<std::size_t>(blades.size(), 64)));
   for (std::size_t b = 0; b < blades.size(); ++b) {
     const auto& blade = blades[b];
     const int n = static_cast<int>(blade.points.size());
@@ -184,6 +194,11 @@ LiveView::LiveView(LiveViewOptions options, std::vector<LiveBlade> blades) : imp
   }
   m.last_count.assign(m.blades.size(), 0);
   m.last_message.assign(m.blades.size(), std::string());
+  m.rotor = rotor;
+  if (rotor.blades > 0) {
+    m.rotor_slot = std::make_unique<Slot>(4 + rotor.blades);
+    m.rotor_sample.data.assign(6 * static_cast<std::size_t>(4 + rotor.blades), 0.0);
+  }
 
   // The page's first SSE message: what it draws.
   m.meta_message = "retry: 2000\nevent: meta\ndata: {\"sample_hz\":30,\"blades\":[";
@@ -198,7 +213,15 @@ LiveView::LiveView(LiveViewOptions options, std::vector<LiveBlade> blades) : imp
     append_json_array(m.meta_message, blade.points.data(), static_cast<int>(blade.points.size()));
     m.meta_message += '}';
   }
-  m.meta_message += "]}\n\n";
+  m.meta_message += ']';
+  if (rotor.blades > 0) {
+    m.meta_message += ",\"rotor\":{\"blades\":" + std::to_string(rotor.blades) + ",\"hub_radius\":";
+    append_json_number(m.meta_message, rotor.hub_radius);
+    m.meta_message += ",\"blade_length\":";
+    append_json_number(m.meta_message, rotor.blade_length);
+    m.meta_message += '}';
+  }
+  m.meta_message += "}\n\n";
 
   m.listen_fd = stream::listen_tcp(m.options.host, m.options.port, 64, "live view");
   m.bound_port = stream::bound_port(m.listen_fd);
@@ -252,6 +275,28 @@ void LiveView::publish(int blade, double time, const double* v, const double* w,
   s.seq.store(seq + 2, std::memory_order_release);
 }
 
+void LiveView::publish_rotor(double time, double azimuth, const double* tip_flap, double coning, double longitudinal,
+                             double lateral) noexcept {
+  Impl& m = *impl_;
+  if (!m.rotor_slot || !tip_flap) {
+    m.rejected.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  Slot& s = *m.rotor_slot;
+  std::uint32_t seq = s.seq.load(std::memory_order_relaxed);
+  if ((seq & 1u) || !s.seq.compare_exchange_strong(seq, seq + 1, std::memory_order_relaxed)) {
+    m.contended.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  std::atomic_thread_fence(std::memory_order_release);
+  const double head[4] = {azimuth, coning, longitudinal, lateral};
+  for (int i = 0; i < 4; ++i) s.data[i].store(head[i], std::memory_order_relaxed);
+  for (int k = 0; k < m.rotor.blades; ++k) s.data[4 + k].store(tip_flap[k], std::memory_order_relaxed);
+  s.time.store(time, std::memory_order_relaxed);
+  s.count.store(s.count.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  s.seq.store(seq + 2, std::memory_order_release);
+}
+
 void LiveView::set_stats(std::function<std::string()> stats_json) {
   auto p = stats_json ? std::make_shared<const std::function<std::string()>>(std::move(stats_json)) : nullptr;
   std::lock_guard lock(impl_->stats_mutex);
@@ -262,6 +307,7 @@ LiveViewCounters LiveView::counters() const {
   const Impl& m = *impl_;
   LiveViewCounters c;
   for (const auto& s : m.slots) c.published += s->count.load(std::memory_order_relaxed);
+  if (m.rotor_slot) c.published += m.rotor_slot->count.load(std::memory_order_relaxed);
   c.contended = m.contended.load();
   c.rejected = m.rejected.load();
   c.sampled = m.sampled.load();
@@ -408,6 +454,7 @@ void LiveView::Impl::handle_request(Connection& c) {
         c.state = Connection::State::streaming;
         c.out += meta_message;
         for (const auto& m : last_message) c.out += m;
+        c.out += rotor_message;
       }
     } else if (path == "/stats") {
       c.out = response(200, "application/json", stats_body(), is_head);
@@ -524,6 +571,27 @@ void LiveView::Impl::sample_and_broadcast() {
     }
     message += "}\n\n";
     last_message[b] = message;
+    for (auto& c : connections)
+      if (c.fd >= 0 && c.state == Connection::State::streaming) queue(c, message);
+  }
+  if (rotor_slot && read_slot(*rotor_slot, rotor_sample) && rotor_sample.count != rotor_last_count) {
+    rotor_last_count = rotor_sample.count;
+    sampled.fetch_add(1, std::memory_order_relaxed);
+    const double* d = rotor_sample.data.data();
+    message.clear();
+    message += "event: rotor\ndata: {\"seq\":" + std::to_string(rotor_sample.count) + ",\"t\":";
+    append_json_number(message, rotor_sample.time);
+    static constexpr const char* names[4] = {"azimuth", "coning", "longitudinal", "lateral"};
+    for (int k = 0; k < 4; ++k) {
+      message += ",\"";
+      message += names[k];
+      message += "\":";
+      append_json_number(message, d[k]);
+    }
+    message += ",\"tip_w\":";
+    append_json_array(message, d + 4, rotor.blades);
+    message += "}\n\n";
+    rotor_message = message;
     for (auto& c : connections)
       if (c.fd >= 0 && c.state == Connection::State::streaming) queue(c, message);
   }

@@ -66,6 +66,7 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   // stream source drops a record beyond it and the solve would flag the same frame.
   if (options.max_abs_strain) config.options.max_abs_strain = *options.max_abs_strain;
   model_ = std::make_unique<Model>(build_model(config));
+  rotor_config_ = config.rotor;
   channel_names_ = model_->layout.channel_names();
   excluded_flags_ = std::make_unique<std::atomic<std::uint8_t>[]>(static_cast<std::size_t>(model_->n_channels));
   const bool want_monitor = spec_.faults == BladeSpec::Faults::yes ||
@@ -114,7 +115,11 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   }
   channels_ = Eigen::VectorXd::Zero(model_->n_channels);
   const int channel_values = front_end_ ? front_end_->raw_count() : model_->n_channels;
-  record_values_ = channel_values + (spec_.truth ? 3 * P : 0);
+  if (options.rotor) {
+    azimuth_at_ = channel_values;
+    order.push_back("azimuth");  // a replay CSV's column
+  }
+  record_values_ = channel_values + (options.rotor ? 1 : 0) + (spec_.truth ? 3 * P : 0);
 
   const stream::Endpoint in = stream::parse_endpoint(spec_.input);
   stream::SourceOptions so;
@@ -129,6 +134,7 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   if (spec_.truth && in.kind == stream::Endpoint::Kind::replay)
     throw InputError(fmt::format("blade '{}': truth=yes needs a stream input (replay: carries strains only)",
                                  spec_.name));
+  replay_input_ = in.kind == stream::Endpoint::Kind::replay;
   source_ = stream::make_source(in, so, *stats_, order);
   if (!spec_.output.empty()) sinks_.push_back(stream::make_output(stream::parse_endpoint(spec_.output), P, *stats_));
   if (!spec_.log.empty()) {
@@ -152,6 +158,7 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
   if (status != ReadStatus::frame) {
     const Clock::time_point now = Clock::now();
     for (auto& sink : sinks_) sink->tick(now);
+    if (rotor_) rotor_->tick(now);
     return status;
   }
   const double* record = source_->values();
@@ -170,7 +177,9 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
     stats_->last_bad_channel.store(summary.bad_channel, std::memory_order_relaxed);
   }
   const int P = model_->n_points();
-  const double* truth = spec_.truth ? record + (front_end_ ? front_end_->raw_count() : model_->n_channels) : nullptr;
+  const double* truth =
+      spec_.truth ? record + (front_end_ ? front_end_->raw_count() : model_->n_channels) + (azimuth_at_ >= 0 ? 1 : 0)
+                  : nullptr;
   stream::OutFrame f;
   f.time = time;
   f.points = P;
@@ -187,6 +196,9 @@ ReadStatus Blade::step(int timeout_ms) noexcept {
   }
   for (auto& sink : sinks_) sink->write(f);
   if (publisher_) publisher_->publish(index_, time, f.v, f.w, f.phi, f.truth_v, f.truth_w, f.truth_phi);
+  // A flagged frame (a NaN channel without a monitor to leave it out) has no shape to add:
+  // its sample time stays incomplete and is counted so.
+  if (rotor_ && summary.ok()) rotor_->submit(index_, time, record[azimuth_at_], f.v, f.w, f.phi, source_->received());
   stats_->latency.record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - source_->received()).count());
   stats_->frames.fetch_add(1, std::memory_order_relaxed);
   return status;
@@ -232,7 +244,49 @@ Service::Service(ServiceOptions options) : options_(std::move(options)) {
   if (options_.blades.empty()) throw InputError("serve: no blade: give --config and --input, or --blade");
   for (std::size_t i = 0; i < options_.blades.size(); ++i)
     blades_.push_back(std::make_unique<Blade>(static_cast<int>(i), options_.blades[i], options_));
+  if (options_.rotor) make_rotor();
   started_ = Clock::now();
+}
+
+void Service::make_rotor() {
+  const Blade& first = *blades_.front();
+  const int n = static_cast<int>(blades_.size());
+  const std::optional<RotorConfig>& r = first.rotor_config();
+  for (const auto& b : blades_) {
+    if (b->model().points != first.model().points)
+      throw InputError(fmt::format("serve --rotor: blade '{}' ({}) has other output points than blade '{}' ({}); "
+                                   "expected every blade of the rotor at the same points (same stations and outputs)",
+                                   b->name(), b->spec().config, first.name(), first.spec().config));
+    if (b->model().beam.length != first.model().beam.length)
+      throw InputError(fmt::format("serve --rotor: blade '{}' ({}) has beam.length {} m, blade '{}' ({}) {} m; "
+                                   "expected one blade length",
+                                   b->name(), b->spec().config, b->model().beam.length, first.name(),
+                                   first.spec().config, first.model().beam.length));
+    const std::optional<RotorConfig>& own = b->rotor_config();
+    if (own.has_value() != r.has_value() ||
+        (own && (own->hub_radius != r->hub_radius || own->precone != r->precone)))
+      throw InputError(fmt::format("serve --rotor: blade '{}' ({}) and blade '{}' ({}) give different rotor: blocks "
+                                   "(hub_radius, precone_deg); expected the same rotor",
+                                   b->name(), b->spec().config, first.name(), first.spec().config));
+    if (own && own->blades != 0 && own->blades != n)
+      throw InputError(fmt::format("serve --rotor: {} blades given but {} says rotor.blades: {}; expected one --blade "
+                                   "per blade of the rotor",
+                                   n, b->spec().config, own->blades));
+  }
+  MultibladeOptions mo;
+  mo.blades = n;
+  mo.blade_length = first.model().beam.length;
+  if (r) {
+    mo.hub_radius = r->hub_radius;
+    mo.precone = r->precone;
+  }
+  stream::LogOptions lo;
+  lo.max_mb = options_.log_max_mb;
+  lo.keep = options_.log_keep;
+  lo.flush_interval = options_.log_flush;
+  lo.writer_priority = options_.realtime_priority > 1 ? options_.realtime_priority - 1 : options_.realtime_priority;
+  rotor_ = std::make_unique<RotorAssembler>(mo, first.model().points, *options_.rotor, lo);
+  for (auto& b : blades_) b->set_rotor(rotor_.get());
 }
 
 Service::~Service() = default;
@@ -322,7 +376,18 @@ RunResult Service::run_event_loop(const std::atomic<bool>& stop) {
 }
 
 RunResult Service::run(const std::atomic<bool>& stop) {
-  if (options_.event_loop) return run_event_loop(stop);
+  // A rotor of replay inputs runs in lockstep on the event loop (one record per blade per
+  // round): a thread per blade would let one file run ahead of the others by more than the
+  // assembler's slots, and its frames would be given up as incomplete.
+  bool lockstep = false;
+  if (rotor_)
+    for (const auto& b : blades_) lockstep = lockstep || b->replay_input();
+  RunResult result = options_.event_loop || lockstep ? run_event_loop(stop) : run_threads(stop);
+  if (rotor_) rotor_->close();  // after every blade: the last frames are in
+  return result;
+}
+
+RunResult Service::run_threads(const std::atomic<bool>& stop) {
   RunResult result;
   std::mutex mutex;
   std::vector<std::thread> threads;
@@ -402,6 +467,22 @@ std::string Service::stats_json() const {
                        {"p99", std::min(max_us, stream::LatencyHistogram::quantile_us(merged, 0.99))},
                        {"max", max_us}};
   out["blades"] = std::move(blades);
+  if (rotor_) {
+    const RotorStats& r = rotor_->stats();
+    auto get = [](const std::atomic<std::uint64_t>& a) { return a.load(std::memory_order_relaxed); };
+    out["rotor"] = {{"blades", rotor_->blades()},
+                    {"frames", get(r.frames)},
+                    {"incomplete", get(r.incomplete)},
+                    {"late", get(r.late)},
+                    {"bad_azimuth", get(r.bad_azimuth)},
+                    {"azimuth_mismatch", get(r.azimuth_mismatch)},
+                    {"output_errors", get(r.output.output_errors)},
+                    {"output_skipped", get(r.output.output_skipped)},
+                    {"latency_us",
+                     {{"p50", std::min(r.output.latency.max_us(), r.output.latency.quantile_us(0.5))},
+                      {"p99", std::min(r.output.latency.max_us(), r.output.latency.quantile_us(0.99))},
+                      {"max", r.output.latency.max_us()}}}};
+  }
   return out.dump();
 }
 
@@ -418,6 +499,15 @@ std::string Service::stats_text() const {
                         b["drops"].get<std::uint64_t>(), b["reconnects"].get<std::uint64_t>(),
                         b["latency_us"]["p50"].get<double>(), b["latency_us"]["p99"].get<double>(),
                         b["latency_us"]["max"].get<double>());
+  if (j.contains("rotor")) {
+    const auto& r = j["rotor"];
+    text += fmt::format("rotor ({} blades): {} frames, {} incomplete, {} late, {} bad azimuth, {} azimuth mismatch, "
+                        "latency p50 {:.0f} us, p99 {:.0f} us, max {:.1f} us\n",
+                        r["blades"].get<int>(), r["frames"].get<std::uint64_t>(), r["incomplete"].get<std::uint64_t>(),
+                        r["late"].get<std::uint64_t>(), r["bad_azimuth"].get<std::uint64_t>(),
+                        r["azimuth_mismatch"].get<std::uint64_t>(), r["latency_us"]["p50"].get<double>(),
+                        r["latency_us"]["p99"].get<double>(), r["latency_us"]["max"].get<double>());
+  }
   return text;
 }
 

@@ -28,10 +28,17 @@ namespace beamsense::stream {
 namespace {
 
 
-/// Fills `out` with [time,] v[P], w[P], phi[P].
-std::size_t pack(const OutFrame& f, bool with_time, double* out) noexcept {
+/// Fills `out` with [time,] v[P], w[P], phi[P], or [time,] record[...] for a record frame.
+/// `capacity` (the record size, time excluded) bounds what is copied.
+std::size_t pack(const OutFrame& f, bool with_time, double* out, std::size_t capacity) noexcept {
   std::size_t k = 0;
   if (with_time) out[k++] = f.time;
+  if (f.record) {
+    const std::size_t n = std::min(capacity, static_cast<std::size_t>(std::max(f.record_values, 0)));
+    std::copy(f.record, f.record + n, out + k);
+    std::fill(out + k + n, out + k + capacity, 0.0);
+    return k + capacity;
+  }
   for (const double* a : {f.v, f.w, f.phi})
     for (int i = 0; i < f.points; ++i) out[k++] = a[i];
   return k;
@@ -40,8 +47,9 @@ std::size_t pack(const OutFrame& f, bool with_time, double* out) noexcept {
 // ---- MBDyn-compatible stream (what an MBDyn `stream` file driver reads) -------------------------
 class MbdynSink final : public Sink {
  public:
-  MbdynSink(const Endpoint& e, int points, StreamStats& s)
-      : peer_(e), stats_(s), record_(static_cast<std::size_t>(3 * points + (e.with_time ? 1 : 0))) {}
+  MbdynSink(const Endpoint& e, int values, StreamStats& s)
+      : peer_(e), stats_(s), values_(static_cast<std::size_t>(values)),
+        record_(static_cast<std::size_t>(values + (e.with_time ? 1 : 0))) {}
   ~MbdynSink() override { close(); }
 
   void write(const OutFrame& f) noexcept override {
@@ -51,7 +59,7 @@ class MbdynSink final : public Sink {
       stats_.output_skipped.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    const std::size_t n = pack(f, peer_.endpoint().with_time, record_.data());
+    const std::size_t n = pack(f, peer_.endpoint().with_time, record_.data(), values_);
     if (!send_all(peer_.fd(), record_.data(), n * sizeof(double))) {
       stats_.output_errors.fetch_add(1, std::memory_order_relaxed);
       peer_.drop(std::chrono::milliseconds(100));  // a broken peer: reconnect / accept again with back-off
@@ -72,6 +80,7 @@ class MbdynSink final : public Sink {
  private:
   StreamPeer peer_;
   StreamStats& stats_;
+  std::size_t values_;
   std::vector<double> record_;
   bool closed_ = false;
 };
@@ -79,13 +88,13 @@ class MbdynSink final : public Sink {
 // ---- UDP output --------------------------------------------------------------------------------
 class UdpSink final : public Sink {
  public:
-  UdpSink(const Endpoint& e, int points, StreamStats& s)
-      : stats_(s), values_(static_cast<std::size_t>(3 * points)), sender_(e, values_.size()) {}
+  UdpSink(const Endpoint& e, int values, StreamStats& s)
+      : stats_(s), values_(static_cast<std::size_t>(values)), sender_(e, values_.size()) {}
   ~UdpSink() override { close(); }
 
   void write(const OutFrame& f) noexcept override {
     if (closed_) return;
-    pack(f, false, values_.data());
+    pack(f, false, values_.data(), values_.size());
     // ECONNREFUSED (nobody listening yet) is not an error worth more than a count.
     if (!sender_.send(f.time, values_.data())) stats_.output_skipped.fetch_add(1, std::memory_order_relaxed);
   }
@@ -112,10 +121,15 @@ class LogSink final : public Sink {
  public:
   LogSink(const std::string& path, LogOptions o, StreamStats& s) : path_(path), options_(o), stats_(s) {
     for (int k = 1; k <= std::max(o.keep, 1); ++k) rotated_.push_back(fmt::format("{}.{}", path, k));
-    header_ = "time,xi,v,w,phi";
-    if (o.with_u) header_ += ",u";
-    if (o.with_truth) header_ += ",v_truth,w_truth,phi_truth";
-    if (o.with_excluded) header_ += ",excluded";
+    if (!o.columns.empty()) {
+      header_ = o.xi_column ? "time,xi" : "time";
+      for (const std::string& c : o.columns) header_ += "," + c;
+    } else {
+      header_ = "time,xi,v,w,phi";
+      if (o.with_u) header_ += ",u";
+      if (o.with_truth) header_ += ",v_truth,w_truth,phi_truth";
+      if (o.with_excluded) header_ += ",excluded";
+    }
     header_ += '\n';
     capacity_ = std::max<std::size_t>(8u << 20, 4 * o.flush_bytes);
     // Reserved and touched once: a page first used when a disk stall lets front_ grow further
@@ -142,29 +156,8 @@ class LogSink final : public Sink {
     const std::size_t before = front_.size();
     time_text_.clear();  // the frame's time, formatted once for its P rows (capacity reserved)
     append_number(time_text_, f.time);
-    for (int i = 0; i < f.points; ++i) {
-      front_ += time_text_;
-      front_ += ',';
-      append_number(front_, f.xi[i]);
-      for (const double* a : {f.v, f.w, f.phi}) {
-        front_ += ',';
-        append_number(front_, a[i]);
-      }
-      if (options_.with_u) {
-        front_ += ',';
-        append_number(front_, f.u ? f.u[i] : 0.0);
-      }
-      if (options_.with_truth)
-        for (const double* a : {f.truth_v, f.truth_w, f.truth_phi}) {
-          front_ += ',';
-          if (a) append_number(front_, a[i]);
-        }
-      if (options_.with_excluded) {
-        front_ += ',';
-        append_number(front_, f.excluded);
-      }
-      front_ += '\n';
-    }
+    if (options_.columns.empty()) write_shape_rows(f);
+    else write_columns(f);
     if (before == 0) oldest_ = Clock::now();
     if (front_.size() >= options_.flush_bytes) hand_over(front_.size() >= capacity_ / 2);
     else tick(Clock::now());
@@ -191,6 +184,51 @@ class LogSink final : public Sink {
   }
 
  private:
+  /// A shape log's rows: time,xi,v,w,phi[,u][,truth...][,excluded] per point.
+  void write_shape_rows(const OutFrame& f) noexcept {
+    for (int i = 0; i < f.points; ++i) {
+      front_ += time_text_;
+      front_ += ',';
+      append_number(front_, f.xi[i]);
+      for (const double* a : {f.v, f.w, f.phi}) {
+        front_ += ',';
+        append_number(front_, a[i]);
+      }
+      if (options_.with_u) {
+        front_ += ',';
+        append_number(front_, f.u ? f.u[i] : 0.0);
+      }
+      if (options_.with_truth)
+        for (const double* a : {f.truth_v, f.truth_w, f.truth_phi}) {
+          front_ += ',';
+          if (a) append_number(front_, a[i]);
+        }
+      if (options_.with_excluded) {
+        front_ += ',';
+        append_number(front_, f.excluded);
+      }
+      front_ += '\n';
+    }
+  }
+
+  /// A columns log's rows: column c of row i is record[c * points + i] (missing values empty).
+  void write_columns(const OutFrame& f) noexcept {
+    const auto columns = static_cast<int>(options_.columns.size());
+    for (int i = 0; i < f.points; ++i) {
+      front_ += time_text_;
+      if (options_.xi_column) {
+        front_ += ',';
+        if (f.xi) append_number(front_, f.xi[i]);
+      }
+      for (int c = 0; c < columns; ++c) {
+        front_ += ',';
+        const int at = c * f.points + i;
+        if (f.record && at < f.record_values) append_number(front_, f.record[at]);
+      }
+      front_ += '\n';
+    }
+  }
+
   /// Gives front_ to the writer if it is idle; with `wait`, waits for it to become idle.
   void hand_over(bool wait) noexcept {
     if (front_.empty()) return;
@@ -329,12 +367,16 @@ void rotate_files(const std::string& path, const std::vector<std::string>& rotat
 }
 
 std::unique_ptr<Sink> make_output(const Endpoint& e, int points, StreamStats& stats) {
+  return make_record_output(e, 3 * points, stats);
+}
+
+std::unique_ptr<Sink> make_record_output(const Endpoint& e, int values, StreamStats& stats) {
   switch (e.kind) {
     case Endpoint::Kind::mbdyn_tcp:
-    case Endpoint::Kind::mbdyn_unix: return std::make_unique<MbdynSink>(e, points, stats);
+    case Endpoint::Kind::mbdyn_unix: return std::make_unique<MbdynSink>(e, values, stats);
     case Endpoint::Kind::udp:
       if (e.port == 0) throw InputError(fmt::format("'{}': an output needs a port other than 0", quoted_excerpt(e.text)));
-      return std::make_unique<UdpSink>(e, points, stats);
+      return std::make_unique<UdpSink>(e, values, stats);
     case Endpoint::Kind::replay: break;
   }
   throw InputError(fmt::format("'{}': replay: is an input, not an output", quoted_excerpt(e.text)));

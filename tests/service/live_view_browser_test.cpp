@@ -201,5 +201,62 @@ TEST_F(LiveViewBrowser, PageLoadsReceivesFramesAndDraws) {
   EXPECT_GT(publisher.published(), 1000);
 }
 
+// serve --rotor: the rotor panel (web/live.js drawDisc/renderRotor) above the blades: the disc
+// with each blade at its azimuth, the tip-path plane's three angles and each blade's tip flap.
+TEST_F(LiveViewBrowser, TheRotorPanelDrawsTheDiscThePlaneAndTheTips) {
+  std::vector<LiveBlade> blades;
+  for (int k = 0; k < 4; ++k) blades.push_back(LiveBlade{"blade " + std::to_string(k + 1), 2.0, {0.5, 1.0, 2.0}, 2});
+  LiveView view(LiveViewOptions{"127.0.0.1", 0}, blades, LiveRotor{4, 0.3, 2.0});
+  Publisher publisher(view, blades);
+  std::atomic<bool> stop{false};
+  std::thread rotor([&] {
+    const auto start = std::chrono::steady_clock::now();
+    while (!stop) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double psi = 2 * M_PI * 2.0 * t;
+      double tips[4];
+      for (int k = 0; k < 4; ++k) tips[k] = 0.05 + 0.03 * std::sin(psi + M_PI * k / 2);  // 1/rev flap
+      view.publish_rotor(t, psi, tips, 0.05 / 2.3, 0.0, 0.03 / 2.3);
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  const std::string url = "http://127.0.0.1:" + std::to_string(view.port()) + "/";
+  const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+  const fs::path dom_file = dir_ / "rotor.html", shot = dir_ / "rotor.png";
+  const auto [log, status] = run("timeout 50 " + python + " " + BEAMSENSE_SOURCE_DIR + "/tests/headless_chromium.py " +
+                                 chromium_ + " " + url + " 3 " + dom_file.string() + " " + shot.string() + " 2>&1");
+  stop = true;
+  rotor.join();
+  ASSERT_EQ(status, 0) << log;
+  if (const char* keep = std::getenv("BEAMSENSE_LIVE_VIEW_ROTOR_SHOT")) fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+  std::ifstream dom_in(dom_file);
+  const std::string dom((std::istreambuf_iterator<char>(dom_in)), std::istreambuf_iterator<char>());
+  const std::regex panel_re(R"re(<section class="blade rotor" id="rotor">([\s\S]*?)</section>)re");
+  std::smatch panel;
+  ASSERT_TRUE(std::regex_search(dom, panel, panel_re)) << "no rotor panel";
+  const std::string body = panel[1].str();
+  for (const auto& [cls, series] : std::vector<std::pair<std::string, int>>{{"disc", 4}, {"tpp", 3}, {"tips", 4}}) {
+    std::smatch c;
+    ASSERT_TRUE(std::regex_search(body, c, std::regex("<canvas class=\"plot " + cls + "\" data-series=\"(\\d+)\" data-draws=\"(\\d+)\"")))
+        << cls;
+    EXPECT_EQ(std::stoi(c[1].str()), series) << cls;
+    EXPECT_GT(std::stoi(c[2].str()), 5) << cls << ": redraws";
+  }
+  EXPECT_NE(body.find("rotor (4 blades)"), std::string::npos);
+  EXPECT_NE(body.find("tip-path plane: coning 1.246\u00b0"), std::string::npos) << body.substr(0, 400);  // 0.05 / 2.3 rad
+  EXPECT_NE(body.find("lateral 0.747\u00b0"), std::string::npos);
+  // The screenshot: the blades' colours and the tip dots (red up: every tip flap here is > 0).
+  const auto [counts, py_status] =
+      run(python + " " + BEAMSENSE_SOURCE_DIR + "/tests/png_colours.py " + shot.string() + " c62828 1f77b4 d62728 2ca02c 9467bd");
+  ASSERT_EQ(py_status, 0) << counts;
+  std::map<std::string, long> pixels;
+  std::istringstream lines(counts);
+  std::string size_line;
+  std::getline(lines, size_line);
+  for (std::string colour; lines >> colour;) lines >> pixels[colour];
+  EXPECT_GT(pixels["c62828"], 100) << "the tip dots";
+  for (const char* c : {"1f77b4", "d62728", "2ca02c", "9467bd"}) EXPECT_GT(pixels[c], 150) << "blade colour #" << c;
+}
+
 }  // namespace
 }  // namespace beamsense

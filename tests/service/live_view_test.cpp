@@ -474,6 +474,37 @@ TEST(LiveView, ASlowViewerGetsMessagesDroppedAndNeverHoldsUpPublish) {
   EXPECT_LT(worst_publish_us, 50000.0);
 }
 
+TEST(LiveView, ARotorGetsItsMetaAndRotorEventsWithoutAllocating) {
+  LiveView view(ephemeral(), two_blades(), LiveRotor{2, 0.25, 2.0});
+  EventStream stream(view.port());
+  auto meta = stream.next();
+  ASSERT_TRUE(meta);
+  const json m = json::parse(meta->data);
+  ASSERT_TRUE(m.contains("rotor"));
+  EXPECT_EQ(m["rotor"]["blades"], 2);
+  EXPECT_EQ(m["rotor"]["hub_radius"].get<double>(), 0.25);
+  EXPECT_EQ(m["rotor"]["blade_length"].get<double>(), 2.0);
+  const double tips[] = {0.125, -0.0625};
+  const long before = t_allocations;
+  for (int i = 0; i < 5000; ++i) view.publish_rotor(i * 1e-4, 0.1 * i, tips, 0.01, std::nan(""), -0.02);
+  EXPECT_EQ(t_allocations - before, 0);
+  std::optional<Event> e;
+  for (int i = 0; i < 10 && (!e || e->type != "rotor"); ++i) e = stream.next();
+  ASSERT_TRUE(e && e->type == "rotor");
+  const json r = json::parse(e->data);
+  EXPECT_EQ(r["seq"], 5000);  // the latest
+  EXPECT_EQ(r["azimuth"].get<double>(), 0.1 * 4999);
+  EXPECT_EQ(r["tip_w"], json::array({0.125, -0.0625}));
+  EXPECT_EQ(r["coning"].get<double>(), 0.01);
+  EXPECT_TRUE(r["longitudinal"].is_null());  // NaN (two blades have no tilt) is null
+  EXPECT_EQ(r["lateral"].get<double>(), -0.02);
+  // A live view without a rotor ignores rotor frames; a rotor of more blades than given is refused.
+  LiveView plain(ephemeral(), two_blades());
+  plain.publish_rotor(0, 0, tips, 0, 0, 0);
+  EXPECT_EQ(plain.counters().rejected, 1u);
+  EXPECT_THROW(LiveView(ephemeral(), two_blades(), LiveRotor{3, 0, 1}), InputError);
+}
+
 TEST(LiveView, PublishAllocatesNothing) {
   LiveView view(ephemeral(), two_blades());
   EventStream stream(view.port());

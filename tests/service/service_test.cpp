@@ -12,11 +12,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -606,6 +609,244 @@ TEST(ServeCli, BadInputIsReportedWithExitStatus2) {
   Process b({"serve", "-c", kExample, "--input", "udp://127.0.0.1:0", "--busy-poll"}, dir.path, "b");
   EXPECT_GE(b.wait(), 100);  // a malformed command line (main.cpp's exit statuses)
   EXPECT_NE(b.err().find("--busy-poll requires --event-loop"), std::string::npos) << b.err();
+}
+
+// ---- serve --rotor: four blades of one rotor, with an azimuth channel ------------------------------
+
+/// Four blades of a rotor turning at 1 rev/s under a 1/rev flap-lag-torsion load: blade k's
+/// strains at time t are those of the load history (sin 2 pi t') at t' = t + (k-1)/4, i.e. at
+/// its own azimuth psi_k = psi_1 + 2 pi (k-1)/4, psi_1 = 2 pi t. Each blade's CSV carries the
+/// column `azimuth` (psi_1); one azimuth CSV (time,azimuth) goes with it for replay/multiblade.
+struct RotorCase {
+  TempDir dir;
+  std::vector<fs::path> blades;
+  fs::path azimuth;
+  int frames = 101;
+  explicit RotorCase(int skip_blade = -1, int skip_row = -1) {
+    const fs::path history = dir.path / "h.csv", truth = dir.path / "ht.csv";
+    EXPECT_EQ(run({"simulate", "-c", kExample, "--load", "Fy=-10000,Fz=-15000,Mt=800", "--history",
+                   "sin:period=1,duration=2", "--dt", "0.01", "--strains", history.string(), "--truth",
+                   truth.string()},
+                  dir.path),
+              0);
+    std::istringstream in(read_text(history));
+    std::string header, line;
+    std::getline(in, header);
+    std::vector<std::string> data;
+    while (std::getline(in, line)) data.push_back(line);
+    azimuth = dir.path / "azimuth.csv";
+    std::ofstream az(azimuth);
+    az << "time,azimuth\n";
+    for (int k = 0; k < 4; ++k) {
+      blades.push_back(dir.path / fmt::format("b{}.csv", k + 1));
+      std::ofstream out(blades.back());
+      out << header << ",azimuth\n";
+      for (int i = 0; i < frames; ++i) {
+        const std::string& own = data[static_cast<std::size_t>(i)];
+        const std::string time = own.substr(0, own.find(','));
+        const double psi = 2 * std::numbers::pi * std::stod(time);
+        if (k == 0) az << time << ',' << fmt::format("{}", psi) << '\n';
+        if (k == skip_blade && i == skip_row) continue;
+        const std::string& shifted = data[static_cast<std::size_t>(i + 25 * k)];
+        out << time << shifted.substr(shifted.find(',')) << ',' << fmt::format("{}", psi) << '\n';
+      }
+    }
+  }
+};
+
+/// The shape CSV rows of one blade's log, frame by frame: [frame][point] = {v, w, phi}.
+std::vector<std::vector<std::array<double, 3>>> frames_of(const fs::path& log, int points) {
+  const ShapeCsv csv = read_shape_csv(log.string());
+  std::vector<std::vector<std::array<double, 3>>> out;
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    if (i % static_cast<std::size_t>(points) == 0) out.emplace_back();
+    out.back().push_back({csv.rows[i].v, csv.rows[i].w, csv.rows[i].phi});
+  }
+  return out;
+}
+
+TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
+  RotorCase c;
+  std::vector<std::string> args = {"serve", "--rotor", "--rotor-log", (c.dir.path / "mbc.csv").string(), "--rotor-tpp",
+                                   (c.dir.path / "tpp.csv").string(), "--stats-json", (c.dir.path / "stats.json").string()};
+  for (int k = 0; k < 4; ++k) {
+    args.push_back("--blade");
+    args.push_back(fmt::format("config={},input=replay:{},log={},name=b{}", kExample, c.blades[k].string(),
+                               (c.dir.path / fmt::format("b{}.log", k + 1)).string(), k + 1));
+  }
+  Process serve(args, c.dir.path, "serve");
+  ASSERT_EQ(serve.wait(), 0) << serve.err();
+  const nlohmann::json st = stats_of(c.dir.path / "stats.json");
+  EXPECT_EQ(st["rotor"]["frames"], c.frames);
+  EXPECT_EQ(st["rotor"]["incomplete"], 0);
+  EXPECT_EQ(st["rotor"]["blades"], 4);
+
+  // The Coleman sums evaluated here on the blades' own logs, with psi_k from the azimuth.
+  const int P = 6;  // 5 stations + the tip
+  std::vector<std::vector<std::vector<std::array<double, 3>>>> blades;
+  for (int k = 0; k < 4; ++k) blades.push_back(frames_of(c.dir.path / fmt::format("b{}.log", k + 1), P));
+  const StrainCsv az = read_strain_csv((c.azimuth).string(), {"azimuth"});
+  std::istringstream mbc(read_text(c.dir.path / "mbc.csv"));
+  std::string line;
+  std::getline(mbc, line);
+  EXPECT_EQ(line, "time,xi,v_0,v_1c,v_1s,v_d,w_0,w_1c,w_1s,w_d,phi_0,phi_1c,phi_1s,phi_d");
+  double max_w = 0, max_other_w = 0;
+  for (int f = 0; f < c.frames; ++f) {
+    const double psi1 = az.values(f, 0);
+    for (int j = 0; j < P; ++j) {
+      ASSERT_TRUE(std::getline(mbc, line)) << "frame " << f;
+      std::vector<double> got;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) got.push_back(std::stod(x));
+      ASSERT_EQ(got.size(), 14u);
+      EXPECT_DOUBLE_EQ(got[0], az.time[static_cast<std::size_t>(f)]);
+      for (int q = 0; q < 3; ++q) {
+        double c0 = 0, c1 = 0, s1 = 0, d = 0, scale = 0;
+        for (int k = 0; k < 4; ++k) {
+          const double x = blades[k][static_cast<std::size_t>(f)][static_cast<std::size_t>(j)][static_cast<std::size_t>(q)];
+          const double psi = psi1 + 2 * std::numbers::pi * k / 4;
+          c0 += x / 4;
+          c1 += x * std::cos(psi) / 2;
+          s1 += x * std::sin(psi) / 2;
+          d += (k % 2 ? -x : x) / 4;
+          scale = std::max(scale, std::abs(x));
+        }
+        const double tol = 1e-13 * scale + 1e-300;
+        EXPECT_NEAR(got[2 + 4 * q], c0, tol);
+        EXPECT_NEAR(got[3 + 4 * q], c1, tol);
+        EXPECT_NEAR(got[4 + 4 * q], s1, tol);
+        EXPECT_NEAR(got[5 + 4 * q], d, tol);
+        if (q == 1 && j == P - 1) {
+          max_w = std::max(max_w, std::abs(s1));
+          max_other_w = std::max({max_other_w, std::abs(c0), std::abs(c1), std::abs(d)});
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(std::getline(mbc, line));
+  // A 1/rev sine load: the tip flap is all in w_1s (the rest is the 2nd-order kinematics).
+  EXPECT_GT(max_w, 0.03);
+  EXPECT_LT(max_other_w, 1e-3 * max_w);
+  // The tip-path plane: beta_k = w_k(tip) / L (no hub radius, no precone in the config),
+  // beta_0 = mean, beta_1c / beta_1s = (2/N) sum beta_k cos / sin psi_k.
+  const StrainCsv tpp = read_strain_csv((c.dir.path / "tpp.csv").string(), {"azimuth", "coning", "longitudinal", "lateral"});
+  ASSERT_EQ(tpp.time.size(), static_cast<std::size_t>(c.frames));
+  const double L = 0.91;
+  for (int f = 0; f < c.frames; ++f) {
+    const double psi1 = az.values(f, 0);
+    double b0 = 0, b1c = 0, b1s = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double beta = blades[k][static_cast<std::size_t>(f)][P - 1][1] / L;
+      const double psi = psi1 + 2 * std::numbers::pi * k / 4;
+      b0 += beta / 4;
+      b1c += beta * std::cos(psi) / 2;
+      b1s += beta * std::sin(psi) / 2;
+    }
+    EXPECT_DOUBLE_EQ(tpp.values(f, 0), psi1);
+    EXPECT_NEAR(tpp.values(f, 1), b0, 1e-14);
+    EXPECT_NEAR(tpp.values(f, 2), b1c, 1e-14);
+    EXPECT_NEAR(tpp.values(f, 3), b1s, 1e-14);
+  }
+}
+
+TEST(ServeRotor, StreamedBladesWithTheAzimuthFromReplayAndOneRecordMissing) {
+  // Blade 3 lacks the record of frame 40: that one time is given up (incomplete), every
+  // other frame is written, the same as from the complete replay files.
+  RotorCase full;
+  RotorCase c(2, 40);
+  std::vector<std::string> args = {"serve", "--rotor", "--rotor-log", (c.dir.path / "mbc.csv").string(), "--stats-json",
+                                   (c.dir.path / "stats.json").string(), "--connect-timeout", "20"};
+  std::vector<int> ports;
+  for (int k = 0; k < 4; ++k) {
+    ports.push_back(free_port(SOCK_STREAM));
+    args.push_back("--blade");
+    args.push_back(fmt::format("config={},input=mbdyn://127.0.0.1:{}?listen&time,name=b{}", kExample, ports.back(), k + 1));
+  }
+  Process serve(args, c.dir.path, "serve");
+  std::vector<std::unique_ptr<Process>> replays;
+  for (int k = 0; k < 4; ++k) {
+    // Blade 3's file has no row 40, so its azimuth comes from its own column (the same psi_1).
+    const fs::path own_azimuth = c.dir.path / fmt::format("az{}.csv", k + 1);
+    {
+      const StrainCsv a = read_strain_csv(c.blades[k].string(), {"azimuth"});
+      std::ofstream out(own_azimuth);
+      out << "time,azimuth\n";
+      for (std::size_t i = 0; i < a.time.size(); ++i)
+        out << fmt::format("{},{}\n", a.time[i], a.values(static_cast<Eigen::Index>(i), 0));
+    }
+    replays.push_back(std::make_unique<Process>(
+        std::vector<std::string>{"replay", "--strains", c.blades[k].string(), "--config", kExample, "--azimuth",
+                                 own_azimuth.string(), "--as", fmt::format("mbdyn://127.0.0.1:{}?time", ports[k]),
+                                 "--rate", "1000", "--connect-timeout", "20"},
+        c.dir.path, fmt::format("replay{}", k + 1)));
+  }
+  for (auto& r : replays) EXPECT_EQ(r->wait(), 0) << r->err();
+  ASSERT_EQ(serve.wait(), 0) << serve.err();
+  const nlohmann::json st = stats_of(c.dir.path / "stats.json");
+  EXPECT_EQ(st["rotor"]["frames"], c.frames - 1);
+  EXPECT_EQ(st["rotor"]["incomplete"], 1);
+
+  // Reference: the complete files through replay inputs.
+  std::vector<std::string> ref = {"serve", "--rotor", "--rotor-log", (full.dir.path / "mbc.csv").string()};
+  for (int k = 0; k < 4; ++k) {
+    ref.push_back("--blade");
+    ref.push_back(fmt::format("config={},input=replay:{}", kExample, full.blades[k].string()));
+  }
+  ASSERT_EQ(run(ref, full.dir.path, "ref"), 0);
+  std::vector<std::string> expected = rows(full.dir.path / "mbc.csv");
+  const std::string missing_time = expected[40 * 6].substr(0, expected[40 * 6].find(','));
+  std::erase_if(expected, [&](const std::string& r) { return r.substr(0, r.find(',')) == missing_time; });
+  EXPECT_EQ(rows(c.dir.path / "mbc.csv"), expected);  // bit for bit
+}
+
+TEST(ServeRotor, BadRotorInputIsReportedWithTheFileAndField) {
+  RotorCase c;
+  // A replay file without the azimuth column.
+  const fs::path no_azimuth = c.dir.path / "plain.csv";
+  ASSERT_EQ(run({"simulate", "-c", kExample, "--load", "Fz=-100", "--strains", no_azimuth.string()}, c.dir.path), 0);
+  std::vector<std::string> args = {"serve", "--rotor"};
+  for (int k = 0; k < 4; ++k) {
+    args.push_back("--blade");
+    args.push_back(fmt::format("config={},input=replay:{}", kExample, (k == 1 ? no_azimuth : c.blades[k]).string()));
+  }
+  Process p(args, c.dir.path, "p");
+  EXPECT_EQ(p.wait(), 2);
+  EXPECT_NE(p.err().find("plain.csv"), std::string::npos) << p.err();
+  EXPECT_NE(p.err().find("azimuth"), std::string::npos) << p.err();
+
+  // Blades at other points.
+  const fs::path other = c.dir.path / "other.yaml";
+  {
+    std::string text = read_text(kExample);
+    const std::size_t at = text.find("length:");
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t end = text.find('\n', at);
+    text.replace(at, end - at, "length: 1.2");
+    std::ofstream(other) << text;
+  }
+  args = {"serve", "--rotor"};
+  for (int k = 0; k < 4; ++k) {
+    args.push_back("--blade");
+    args.push_back(fmt::format("config={},input=replay:{},name=b{}", (k == 3 ? other.string() : kExample),
+                               c.blades[k].string(), k + 1));
+  }
+  Process q(args, c.dir.path, "q");
+  EXPECT_EQ(q.wait(), 2);
+  EXPECT_NE(q.err().find("other.yaml"), std::string::npos) << q.err();
+  EXPECT_NE(q.err().find("expected one blade length"), std::string::npos) << q.err();
+
+  // Rotor outputs without --rotor.
+  Process r({"serve", "-c", kExample, "--input", "replay:" + c.blades[0].string(), "--rotor-log", "x.csv"}, c.dir.path, "r");
+  EXPECT_GE(r.wait(), 100);
+  EXPECT_NE(r.err().find("--rotor-log requires --rotor"), std::string::npos) << r.err();
+
+  // replay --azimuth with other times than the strains.
+  const fs::path shifted = c.dir.path / "shifted.csv";
+  std::ofstream(shifted) << "time,azimuth\n0.5,0\n";
+  Process s({"replay", "--strains", no_azimuth.string(), "--azimuth", shifted.string(), "--as", "udp://127.0.0.1:9"},
+            c.dir.path, "s");
+  EXPECT_EQ(s.wait(), 2);
+  EXPECT_NE(s.err().find("shifted.csv"), std::string::npos) << s.err();
 }
 
 // ---- simulate --history (the input of the figures 5.52-5.54 reproduction) -----------------------------

@@ -68,6 +68,10 @@ class MultibladeConfig {
   MultibladeOptions options_;
 };
 
+/// The columns of a multiblade CSV after time,xi: v_0, v_1c, v_1s, ..., v_d, w_0, ..., phi_d
+/// (docs/rotor.md; `beamsense multiblade --out` and `serve --rotor-log`).
+std::vector<std::string> multiblade_column_names(const MultibladeConfig& config);
+
 /// Scratch memory of the per-frame functions, allocated once for a configuration.
 struct MultibladeWorkspace {
   explicit MultibladeWorkspace(const MultibladeConfig& config);

@@ -7,8 +7,9 @@
 ///
 /// Endpoints (docs/live-view.md):
 ///   GET /          the page (embedded in the binary at build time; nothing is read at run time)
-///   GET /events    Server-Sent Events: one `meta` event (blades, points), then one JSON
-///                  message per sampled frame per blade (~30 Hz per blade)
+///   GET /events    Server-Sent Events: one `meta` event (blades, points, rotor), then one JSON
+///                  message per sampled frame per blade (~30 Hz per blade), and with a rotor
+///                  one `rotor` event per sampled rotor frame
 ///   GET /stats     the JSON object returned by the set_stats callback
 ///   anything else  404 (405 for methods other than GET/HEAD)
 ///
@@ -40,6 +41,13 @@ struct LiveBlade {
   int stations = -1;
 };
 
+/// The rotor the blades make (serve --rotor), drawn as a disc (docs/live-view.md).
+struct LiveRotor {
+  int blades = 0;            ///< 0: no rotor panel; else the number of blades (the first `blades` LiveBlade)
+  double hub_radius = 0.0;   ///< [m] rotation axis to blade root
+  double blade_length = 0.0; ///< [m]
+};
+
 /// Counters of the live view itself (the page shows them too).
 struct LiveViewCounters {
   std::uint64_t published = 0;    ///< publish() calls accepted, all blades
@@ -58,8 +66,8 @@ class LiveView {
  public:
   /// Binds and starts the HTTP server thread.
   /// @throws InputError naming host:port if it cannot bind; InputError if a blade has no
-  /// points or more than 4096.
-  LiveView(LiveViewOptions options, std::vector<LiveBlade> blades);
+  /// points or more than 4096, or a rotor of more blades than given (or more than 64).
+  LiveView(LiveViewOptions options, std::vector<LiveBlade> blades, LiveRotor rotor = {});
   ~LiveView();  ///< stops and joins the server thread, closes every connection
   LiveView(const LiveView&) = delete;
   LiveView& operator=(const LiveView&) = delete;
@@ -73,6 +81,12 @@ class LiveView {
   /// counted and ignored; a concurrent publish to the same blade from another thread is dropped.
   void publish(int blade, double time, const double* v, const double* w, const double* phi,
                const double* truth_v, const double* truth_w, const double* truth_phi) noexcept;
+
+  /// Real-time safe like publish: the latest rotor frame (blade 1's azimuth psi_1 [rad], the
+  /// tip flap w [m] of each of LiveRotor::blades blades, the tip-path plane [rad]), sent as a
+  /// `rotor` event at ~30 Hz. Ignored (counted as rejected) without a rotor.
+  void publish_rotor(double time, double azimuth, const double* tip_flap, double coning, double longitudinal,
+                     double lateral) noexcept;
 
   /// Called on the server thread for GET /stats (must return a JSON object text). The page
   /// polls it once a second and shows every number in it; it highlights the keys

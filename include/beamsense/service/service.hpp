@@ -18,6 +18,8 @@
 #include "beamsense/core/solve.hpp"
 #include "beamsense/faults/monitor.hpp"
 #include "beamsense/frontend/sensor_front_end.hpp"
+#include "beamsense/io/config.hpp"
+#include "beamsense/service/rotor_assembler.hpp"
 #include "beamsense/stream/stream.hpp"
 
 namespace beamsense {
@@ -68,6 +70,12 @@ struct ServiceOptions {
   /// core whole; the wake-up of a sleeping thread is gone from every record's path, but a
   /// sender or DAQ process on the same cores gets less CPU (docs/realtime.md: end to end).
   bool busy_poll = false;
+  /// The blades are the N blades of one rotor, in order (blade k at psi_1 + 2 pi (k-1) / N):
+  /// each record carries one more value after its strain (or raw) channels, before any truth:
+  /// psi_1 [rad], blade 1's azimuth; a replay CSV carries it as a column `azimuth`. The frames
+  /// of one sample time are assembled into multiblade coordinates and the tip-path plane
+  /// (RotorAssembler) and written to these outputs.
+  std::optional<RotorServiceSpec> rotor;
 };
 
 /// Something that shows frames live (the HTTP live view). Called on the blade's thread.
@@ -103,7 +111,13 @@ class Blade {
   const Model& model() const { return *model_; }
   const stream::StreamStats& stats() const { return *stats_; }
   const stream::Source& source() const { return *source_; }
-  /// Doubles per input record (channels, or raw channels, + truth), time excluded.
+  /// The input is a replay: file (read as fast as the blade runs, or at ?rate=).
+  bool replay_input() const { return replay_input_; }
+  /// The config's rotor: block, if any (ServiceOptions::rotor checks the blades agree).
+  const std::optional<RotorConfig>& rotor_config() const { return rotor_config_; }
+  /// ServiceOptions::rotor: each record's azimuth goes with the shape to this assembler.
+  void set_rotor(RotorAssembler* rotor) { rotor_ = rotor; }
+  /// Doubles per input record (channels, or raw channels, [+ azimuth] + truth), time excluded.
   int record_values() const { return record_values_; }
   /// The fault monitor, or nullptr. Read from other threads only through the atomics below.
   bool monitored() const { return monitor_ != nullptr; }
@@ -129,6 +143,10 @@ class Blade {
   Eigen::VectorXd raw_, offsets_;              ///< raw records: one record, the tare's offsets
   Eigen::VectorXd channels_;
   int record_values_ = 0;
+  bool replay_input_ = false;
+  int azimuth_at_ = -1;  ///< record position of the azimuth (ServiceOptions::rotor), else -1
+  std::optional<RotorConfig> rotor_config_;
+  RotorAssembler* rotor_ = nullptr;
   FramePublisher* publisher_ = nullptr;
   std::unique_ptr<FaultMonitor> monitor_;
   std::FILE* fault_log_ = nullptr;
@@ -147,10 +165,13 @@ struct RunResult {
 
 class Service {
  public:
-  /// @throws InputError (and subclasses) for any blade that cannot be set up
+  /// @throws InputError (and subclasses) for any blade that cannot be set up, and with
+  /// ServiceOptions::rotor for blades whose points or rotor: blocks differ (naming both configs)
   explicit Service(ServiceOptions options);
   ~Service();
   void set_publisher(FramePublisher* publisher);
+  /// The rotor output (ServiceOptions::rotor), or nullptr.
+  RotorAssembler* rotor() const { return rotor_.get(); }
   /// One thread per blade (or one event loop for all: ServiceOptions::event_loop) until every
   /// input has ended or `stop` becomes true; then each blade drains what has already arrived
   /// (at most 1 s) and closes its sinks.
@@ -163,9 +184,12 @@ class Service {
 
  private:
   RunResult run_event_loop(const std::atomic<bool>& stop);
+  RunResult run_threads(const std::atomic<bool>& stop);
+  void make_rotor();
 
   ServiceOptions options_;
   std::vector<std::unique_ptr<Blade>> blades_;
+  std::unique_ptr<RotorAssembler> rotor_;
   stream::Clock::time_point started_;
 };
 

@@ -193,6 +193,12 @@ struct OutFrame {
   const double *v = nullptr, *w = nullptr, *phi = nullptr, *u = nullptr;  ///< u may be null
   const double *truth_v = nullptr, *truth_w = nullptr, *truth_phi = nullptr;  ///< may be null
   int excluded = 0;  ///< channels left out of the frame (fault monitor; LogOptions::with_excluded)
+  /// A frame of other values than one blade's shape (the rotor's multiblade coordinates,
+  /// service/rotor_assembler.hpp): when set, a record output sends these `record_values`
+  /// doubles as they are, and a columns log (LogOptions::columns) writes `points` rows whose
+  /// column c, row i is record[c * points + i]. v, w, phi are then unused.
+  const double* record = nullptr;
+  int record_values = 0;
 };
 
 class Sink {
@@ -213,6 +219,11 @@ class Sink {
 /// @throws InputError for a bad URI or an address that cannot be bound.
 std::unique_ptr<Sink> make_output(const Endpoint& endpoint, int points, StreamStats& stats);
 
+/// The same outputs for frames of `values` doubles given as OutFrame::record (the rotor's
+/// multiblade output): per frame one record of [time,] record[values].
+/// @throws InputError for a bad URI or an address that cannot be bound.
+std::unique_ptr<Sink> make_record_output(const Endpoint& endpoint, int values, StreamStats& stats);
+
 struct LogOptions {
   bool with_u = false;              ///< add the `u` column (exact kinematics)
   bool with_truth = false;          ///< add v_truth, w_truth, phi_truth columns
@@ -222,6 +233,10 @@ struct LogOptions {
   double max_mb = 0.0;              ///< rotate when the file would exceed this (0: never)
   int keep = 5;                     ///< rotated files kept: FILE.1 (newest) .. FILE.keep
   int writer_priority = 0;          ///< > 0: the writer thread runs SCHED_FIFO at this priority
+  /// A columns log instead of a shape log: header `time[,xi],<columns...>`, rows from
+  /// OutFrame::record (OutFrame::points rows per frame; with_u/with_truth/with_excluded unused).
+  std::vector<std::string> columns;
+  bool xi_column = true;            ///< columns log: write the xi column (OutFrame::xi)
 };
 
 /// The shape-CSV log (docs/file-formats.md row format, shortest round-trip numbers):

@@ -1,0 +1,214 @@
+// The rotor output of `serve --rotor`: the blades' shapes of one sample time assembled into
+// multiblade coordinates and the tip-path plane (docs/realtime.md "Rotor").
+#include "beamsense/service/rotor_assembler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "beamsense/core/error.hpp"
+
+namespace beamsense {
+
+using stream::Clock;
+
+namespace {
+
+MultibladeOptions with_quantities(MultibladeOptions options, std::size_t points) {
+  options.quantities = static_cast<int>(3 * points);
+  return options;
+}
+
+}  // namespace
+
+RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> points, const RotorServiceSpec& spec,
+                               const stream::LogOptions& log_options)
+    : config_(with_quantities(options, points.size())), work_(config_), points_(std::move(points)) {
+  if (points_.empty()) throw InputError("serve --rotor: the blades have no output points");
+  if (config_.blades() > 64) throw InputError(fmt::format("serve --rotor: {} blades; at most 64", config_.blades()));
+  tip_ = static_cast<int>(std::max_element(points_.begin(), points_.end()) - points_.begin());
+  const auto P = static_cast<Eigen::Index>(points_.size());
+  const int N = config_.blades();
+  slots_.resize(static_cast<std::size_t>(slots));
+  for (Slot& s : slots_) s.shapes = Eigen::MatrixXd::Zero(3 * P, N);
+  coordinates_ = Eigen::MatrixXd::Zero(3 * P, config_.coordinates());
+  tips_ = Eigen::VectorXd::Zero(N);
+  record_.assign(static_cast<std::size_t>(4 + 3 * P * config_.coordinates()), 0.0);
+
+  if (!spec.log.empty()) {
+    stream::LogOptions o = log_options;
+    o.columns = multiblade_column_names(config_);
+    o.xi_column = true;
+    log_ = stream::make_log(spec.log, o, stats_.output);
+  }
+  if (!spec.output.empty())
+    output_ = stream::make_record_output(stream::parse_endpoint(spec.output), static_cast<int>(record_.size()),
+                                         stats_.output);
+  if (!spec.tpp.empty()) {
+    stream::LogOptions o = log_options;
+    o.columns = {"azimuth", "coning", "longitudinal", "lateral"};
+    o.xi_column = false;
+    tpp_sink_ = stream::make_log(spec.tpp, o, stats_.output);
+  }
+}
+
+RotorAssembler::~RotorAssembler() { close(); }
+
+void RotorAssembler::lock() noexcept {
+  // Held for one frame's copy (or one transform): short. Yield after a while so that a
+  // preempted holder on the same core gets to run.
+  for (int spins = 0; lock_.test_and_set(std::memory_order_acquire); ++spins)
+    if (spins > 64) std::this_thread::yield();
+}
+
+void RotorAssembler::submit(int blade, double time, double psi1, const double* v, const double* w, const double* phi,
+                            Clock::time_point received) noexcept {
+  const int N = config_.blades();
+  if (blade < 0 || blade >= N) return;
+  if (!std::isfinite(psi1) || !std::isfinite(time)) {
+    stats_.bad_azimuth.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  lock();
+  if (closed_ || (emitted_any_ && !(time > last_emitted_))) {
+    // Its sample time was given up (or written without it, which cannot happen for an
+    // increasing time per blade): nothing to assemble it with any more.
+    if (!closed_) stats_.late.fetch_add(1, std::memory_order_relaxed);
+    unlock();
+    return;
+  }
+  // Slots are created in the ring in arrival order, which is time order as long as the
+  // leading blade delivers every time: search from the newest back (the leading blade finds
+  // nothing at once, a lagging one finds its time as many steps back as it lags).
+  Slot* slot = nullptr;
+  for (std::uint64_t i = head_; i > tail_;) {
+    Slot& s = slots_[(--i) % slots];
+    if (s.used && s.time == time) {
+      slot = &s;
+      break;
+    }
+  }
+  if (!slot) {
+    slot = &slots_[head_ % slots];
+    if (slot->used) stats_.incomplete.fetch_add(1, std::memory_order_relaxed);  // a full ring: the oldest goes
+    ++head_;
+    if (head_ - tail_ > slots) tail_ = head_ - slots;
+    slot->used = true;
+    slot->time = time;
+    slot->present = 0;
+    slot->count = 0;
+    slot->psi1 = psi1;
+    slot->received = received;
+  }
+  const std::uint64_t bit = std::uint64_t{1} << blade;
+  if (slot->present & bit) {  // the same blade twice at one time: cannot happen (times increase)
+    stats_.late.fetch_add(1, std::memory_order_relaxed);
+    unlock();
+    return;
+  }
+  if (slot->count > 0 && std::abs(psi1 - slot->psi1) > 1e-9) stats_.azimuth_mismatch.fetch_add(1, std::memory_order_relaxed);
+  if (blade == 0) slot->psi1 = psi1;  // the azimuth is blade 1's
+  slot->present |= bit;
+  ++slot->count;
+  slot->received = std::max(slot->received, received);
+  const auto P = static_cast<Eigen::Index>(points_.size());
+  for (Eigen::Index j = 0; j < P; ++j) {
+    slot->shapes(j, blade) = v[j];
+    slot->shapes(P + j, blade) = w[j];
+    slot->shapes(2 * P + j, blade) = phi[j];
+  }
+  if (slot->count == N) {
+    // Each blade's times increase, so an older time still open can never complete now.
+    for (std::uint64_t i = tail_; i < head_; ++i) {
+      Slot& s = slots_[i % slots];
+      if (s.used && s.time < time) {
+        s.used = false;
+        stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    emit(*slot);
+    slot->used = false;
+    last_emitted_ = time;
+    emitted_any_ = true;
+    while (tail_ < head_ && !slots_[tail_ % slots].used) ++tail_;
+  }
+  unlock();
+}
+
+void RotorAssembler::emit(Slot& slot) noexcept {
+  const auto P = static_cast<Eigen::Index>(points_.size());
+  const int N = config_.blades(), C = config_.coordinates();
+  multiblade_transform(config_, work_, slot.psi1, slot.shapes, coordinates_);
+  for (int k = 0; k < N; ++k) tips_[k] = slot.shapes(P + tip_, k);
+  const TipPathPlane plane = tip_path_plane(config_, work_, slot.psi1, tips_);
+  record_[0] = slot.psi1;
+  record_[1] = plane.coning;
+  record_[2] = plane.longitudinal;
+  record_[3] = plane.lateral;
+  double* out = record_.data() + 4;
+  for (int q = 0; q < 3; ++q)
+    for (int c = 0; c < C; ++c)
+      for (Eigen::Index j = 0; j < P; ++j) *out++ = coordinates_(q * P + j, c);
+
+  stream::OutFrame f;
+  f.time = slot.time;
+  f.points = static_cast<int>(P);
+  f.xi = points_.data();
+  if (log_) {  // the coordinates, a column each over the points
+    f.record = record_.data() + 4;
+    f.record_values = static_cast<int>(record_.size()) - 4;
+    log_->write(f);
+  }
+  if (output_) {  // the whole record
+    f.record = record_.data();
+    f.record_values = static_cast<int>(record_.size());
+    output_->write(f);
+  }
+  if (tpp_sink_) {
+    stream::OutFrame t;
+    t.time = slot.time;
+    t.points = 1;
+    t.record = record_.data();
+    t.record_values = 4;
+    tpp_sink_->write(t);
+  }
+  if (publisher_) {
+    RotorLiveFrame live;
+    live.time = slot.time;
+    live.azimuth = slot.psi1;
+    live.tip_flap = tips_.data();
+    live.blades = N;
+    live.plane = plane;
+    publisher_->publish_rotor(live);
+  }
+  stats_.output.latency.record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - slot.received).count());
+  stats_.frames.fetch_add(1, std::memory_order_relaxed);
+}
+
+void RotorAssembler::tick(Clock::time_point now) noexcept {
+  if (lock_.test_and_set(std::memory_order_acquire)) return;  // a frame is being written: it ticks itself
+  if (!closed_) {
+    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get()})
+      if (sink) sink->tick(now);
+  }
+  unlock();
+}
+
+void RotorAssembler::close() noexcept {
+  lock();
+  if (!closed_) {
+    closed_ = true;
+    for (Slot& s : slots_)
+      if (s.used) {
+        s.used = false;
+        stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
+      }
+    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get()})
+      if (sink) sink->close();
+  }
+  unlock();
+}
+
+}  // namespace beamsense

@@ -1,0 +1,261 @@
+// RotorAssembler (service/rotor_assembler.hpp): the blades' shapes of one sample time become
+// multiblade coordinates and the tip-path plane. Checked against blade shapes built from
+// known harmonics (q_k = a + b cos psi_k + c sin psi_k + d cos 2 psi_k), so that the expected
+// coordinates are the harmonics themselves, not the code's transform; and the bookkeeping of
+// blades that arrive late, out of step or not at all.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "beamsense/core/error.hpp"
+#include "beamsense/service/rotor_assembler.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace beamsense;
+using stream::Clock;
+constexpr double kPi = std::numbers::pi;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char name[] = "/tmp/beamsense-rotor-XXXXXX";
+    path = ::mkdtemp(name);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+/// A CSV as a header and rows of numbers (empty fields as NaN).
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Table read_table(const fs::path& p) {
+  Table t;
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream h(line);
+  for (std::string f; std::getline(h, f, ',');) t.header.push_back(f);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    for (std::string f; std::getline(s, f, ',');) row.push_back(f.empty() ? NAN : std::strtod(f.c_str(), nullptr));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+/// Harmonics of quantity q (0 v, 1 w, 2 phi) at point j: a + b cos psi + c sin psi + d cos 2 psi.
+struct Harmonics {
+  double a, b, c, d;
+};
+Harmonics harmonics(int q, int j) {
+  return {0.01 * (q + 1) + 0.001 * j, -0.02 * (j + 1), 0.03 + 0.005 * q, 0.004 * (q - 1) * (j + 1)};
+}
+double value(const Harmonics& h, double psi) {
+  return h.a + h.b * std::cos(psi) + h.c * std::sin(psi) + h.d * std::cos(2 * psi);
+}
+
+constexpr int kBlades = 4;
+const std::vector<double> kPoints = {0.3, 0.6, 1.2};  // the tip is 1.2 (= blade length)
+
+struct Shapes {
+  std::vector<double> v, w, phi;
+};
+/// Blade k's shape at blade-1 azimuth psi1 (psi_k = psi1 + 2 pi k / N).
+Shapes blade_shape(int k, double psi1) {
+  const double psi = psi1 + 2 * kPi * k / kBlades;
+  Shapes s;
+  for (int j = 0; j < static_cast<int>(kPoints.size()); ++j) {
+    s.v.push_back(value(harmonics(0, j), psi));
+    s.w.push_back(value(harmonics(1, j), psi));
+    s.phi.push_back(value(harmonics(2, j), psi));
+  }
+  return s;
+}
+
+MultibladeOptions rotor_options(double hub = 0.5, double precone_deg = 2.0) {
+  MultibladeOptions o;
+  o.blades = kBlades;
+  o.hub_radius = hub;
+  o.blade_length = 1.2;
+  o.precone = precone_deg * kPi / 180;
+  return o;
+}
+
+TEST(RotorAssembler, CoordinatesAreTheBladesHarmonicsAndThePlaneFollowsFromTheTips) {
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.log = (dir.path / "mbc.csv").string();
+  spec.tpp = (dir.path / "tpp.csv").string();
+  const MultibladeOptions options = rotor_options();
+  const int frames = 40;
+  std::vector<double> psis;
+  {
+    RotorAssembler rotor(options, kPoints, spec, stream::LogOptions{});
+    for (int f = 0; f < frames; ++f) {
+      const double psi1 = 0.37 + 0.29 * f;  // unwrapped, not a whole number of samples per rev
+      psis.push_back(psi1);
+      // The blades arrive in another order each frame, as threads would deliver them.
+      for (int i = 0; i < kBlades; ++i) {
+        const int k = (i + f) % kBlades;
+        const Shapes s = blade_shape(k, psi1);
+        rotor.submit(k, 0.01 * f, psi1, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+      }
+    }
+    rotor.close();
+    EXPECT_EQ(rotor.stats().frames.load(), static_cast<std::uint64_t>(frames));
+    EXPECT_EQ(rotor.stats().incomplete.load(), 0u);
+    EXPECT_EQ(rotor.stats().azimuth_mismatch.load(), 0u);
+  }
+  const Table mbc = read_table(dir.path / "mbc.csv");
+  ASSERT_EQ(mbc.header.size(), 2u + 3u * kBlades);
+  EXPECT_EQ(mbc.header[2], "v_0");
+  EXPECT_EQ(mbc.header.back(), "phi_d");
+  ASSERT_EQ(mbc.rows.size(), frames * kPoints.size());
+  const char* names[3] = {"v", "w", "phi"};
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < 3; ++j) {
+      const auto& row = mbc.rows[static_cast<std::size_t>(f * 3 + j)];
+      EXPECT_DOUBLE_EQ(row[0], 0.01 * f);
+      EXPECT_DOUBLE_EQ(row[1], kPoints[static_cast<std::size_t>(j)]);
+      for (int q = 0; q < 3; ++q) {
+        const Harmonics h = harmonics(q, j);
+        const std::string n = names[q];
+        // N = 4: cos 2 psi_k = cos 2 psi_1 (-1)^(k-1), so the 2/rev term is all in q_d.
+        EXPECT_NEAR(row[static_cast<std::size_t>(mbc.column(n + "_0"))], h.a, 1e-14) << n << f << j;
+        EXPECT_NEAR(row[static_cast<std::size_t>(mbc.column(n + "_1c"))], h.b, 1e-14) << n << f << j;
+        EXPECT_NEAR(row[static_cast<std::size_t>(mbc.column(n + "_1s"))], h.c, 1e-14) << n << f << j;
+        EXPECT_NEAR(row[static_cast<std::size_t>(mbc.column(n + "_d"))], h.d * std::cos(2 * psis[static_cast<std::size_t>(f)]),
+                    1e-14)
+            << n << f << j;
+      }
+    }
+  // The plane: beta_k = (L sin(precone) + w_k cos(precone)) / (hub + L cos(precone)), whose
+  // 0/1c/1s coordinates are those of w_k's harmonics at the tip, scaled (the 2/rev drops out).
+  const Table tpp = read_table(dir.path / "tpp.csv");
+  ASSERT_EQ(tpp.header, (std::vector<std::string>{"time", "azimuth", "coning", "longitudinal", "lateral"}));
+  ASSERT_EQ(tpp.rows.size(), static_cast<std::size_t>(frames));
+  const double pre = options.precone, L = options.blade_length;
+  const double radius = options.hub_radius + L * std::cos(pre);
+  const Harmonics tip = harmonics(1, 2);
+  for (int f = 0; f < frames; ++f) {
+    const auto& row = tpp.rows[static_cast<std::size_t>(f)];
+    EXPECT_DOUBLE_EQ(row[1], psis[static_cast<std::size_t>(f)]);
+    EXPECT_NEAR(row[2], (L * std::sin(pre) + tip.a * std::cos(pre)) / radius, 1e-14);
+    EXPECT_NEAR(row[3], tip.b * std::cos(pre) / radius, 1e-14);
+    EXPECT_NEAR(row[4], tip.c * std::cos(pre) / radius, 1e-14);
+  }
+}
+
+TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnlyAndALateOneIsCounted) {
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.tpp = (dir.path / "tpp.csv").string();
+  RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+  const Shapes s = blade_shape(0, 0.0);
+  auto submit = [&](int k, double t) { rotor.submit(k, t, 0.1 * t, s.v.data(), s.w.data(), s.phi.data(), Clock::now()); };
+  for (int k = 0; k < kBlades; ++k) submit(k, 1.0);
+  for (int k = 0; k < kBlades; ++k)
+    if (k != 2) submit(k, 2.0);  // blade 3 never delivers t = 2
+  for (int k = 0; k < kBlades; ++k) submit(k, 3.0);
+  EXPECT_EQ(rotor.stats().frames.load(), 2u);
+  EXPECT_EQ(rotor.stats().incomplete.load(), 1u);  // t = 2, given up when t = 3 completed
+  submit(2, 2.0);                                   // too late: t = 2 is gone
+  EXPECT_EQ(rotor.stats().late.load(), 1u);
+  // Blades out of step: blade 1 runs ahead by a few frames, the rest catch up.
+  for (int f = 4; f < 10; ++f) submit(0, f);
+  for (int f = 4; f < 10; ++f)
+    for (int k = 1; k < kBlades; ++k) submit(k, f);
+  EXPECT_EQ(rotor.stats().frames.load(), 8u);
+  EXPECT_EQ(rotor.stats().incomplete.load(), 1u);
+  // Azimuths that disagree at one time are counted; blade 1's is the one used.
+  rotor.submit(1, 10.0, 5.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  rotor.submit(0, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  rotor.submit(2, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  rotor.submit(3, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().azimuth_mismatch.load(), 1u);
+  // A non-finite azimuth is left out (that time then never completes).
+  rotor.submit(0, 11.0, NAN, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().bad_azimuth.load(), 1u);
+  rotor.close();
+  EXPECT_EQ(rotor.stats().frames.load(), 9u);
+  const Table tpp = read_table(dir.path / "tpp.csv");
+  ASSERT_EQ(tpp.rows.size(), 9u);
+  std::vector<double> times;
+  for (const auto& r : tpp.rows) times.push_back(r[0]);
+  EXPECT_EQ(times, (std::vector<double>{1, 3, 4, 5, 6, 7, 8, 9, 10}));
+  EXPECT_DOUBLE_EQ(tpp.rows.back()[1], 1.0);  // blade 1's azimuth
+}
+
+TEST(RotorAssembler, MoreBladesAheadThanSlotsGivesUpTheOldestTimes) {
+  RotorAssembler rotor(rotor_options(), kPoints, RotorServiceSpec{}, stream::LogOptions{});
+  const Shapes s = blade_shape(0, 0.0);
+  const int ahead = static_cast<int>(RotorAssembler::slots) + 10;
+  for (int f = 0; f < ahead; ++f) rotor.submit(0, f, 0.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().incomplete.load(), 10u);
+  // Times 10.. are still held: the other blades complete them.
+  for (int f = 10; f < ahead; ++f)
+    for (int k = 1; k < kBlades; ++k) rotor.submit(k, f, 0.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().frames.load(), RotorAssembler::slots);
+}
+
+TEST(RotorAssembler, SubmitAllocatesNothing) {
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.log = (dir.path / "mbc.csv").string();
+  spec.tpp = (dir.path / "tpp.csv").string();
+  RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+  std::vector<Shapes> shapes;
+  for (int k = 0; k < kBlades; ++k) shapes.push_back(blade_shape(k, 0.2));
+  auto frame = [&](int f) {
+    for (int k = 0; k < kBlades; ++k)
+      rotor.submit(k, f, 0.2, shapes[static_cast<std::size_t>(k)].v.data(), shapes[static_cast<std::size_t>(k)].w.data(),
+                   shapes[static_cast<std::size_t>(k)].phi.data(), Clock::now());
+  };
+  frame(0);  // warm-up
+  const long before = test::allocations();
+  for (int f = 1; f < 2000; ++f) frame(f);
+  EXPECT_EQ(test::allocations(), before);
+  rotor.close();
+  EXPECT_EQ(rotor.stats().frames.load(), 2000u);
+}
+
+TEST(RotorAssembler, BadOptionsAreRefusedWithTheField) {
+  MultibladeOptions o = rotor_options();
+  o.blade_length = 0;
+  try {
+    RotorAssembler rotor(o, kPoints, RotorServiceSpec{}, stream::LogOptions{});
+    FAIL() << "blade_length 0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blade_length"), std::string::npos) << e.what();
+  }
+  o = rotor_options();
+  o.blades = 65;
+  EXPECT_THROW(RotorAssembler(o, kPoints, RotorServiceSpec{}, stream::LogOptions{}), InputError);
+  EXPECT_THROW(RotorAssembler(rotor_options(), {}, RotorServiceSpec{}, stream::LogOptions{}), InputError);
+  RotorServiceSpec bad;
+  bad.log = "/nonexistent-dir/mbc.csv";
+  EXPECT_THROW(RotorAssembler(rotor_options(), kPoints, bad, stream::LogOptions{}), InputError);
+}
+
+}  // namespace
