@@ -101,6 +101,14 @@ void setup(CLI::App& sub, ServeOptions& o) {
                  "with --rotor: output URI (mbdyn://, mbdyn+unix://, udp://) of records [time,] psi_1, beta_0, beta_1c, "
                  "beta_1s, then v_0[P], v_1c[P], ..., phi_d[P]")
       ->needs(rotor);
+  CLI::Option* harmonics = sub.add_option(
+      "--rotor-harmonics", o.rotor_outputs.harmonics,
+      "with --rotor: per-rev harmonics CSV log, one row per blade at the end of each revolution of psi_1: "
+      "time,revolution,blade,samples,v_mean,v_1c,v_1s,...,phi_<K>s of each blade's tip v, w, phi");
+  harmonics->needs(rotor);
+  sub.add_option("--harmonics", o.rotor_outputs.max_harmonic, "with --rotor-harmonics: harmonics 1..K (default 4)")
+      ->check(CLI::Range(1, 100))
+      ->needs(harmonics);
 }
 
 std::pair<std::string, int> parse_http(const std::string& text) {

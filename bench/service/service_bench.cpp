@@ -4,7 +4,14 @@
 // (p50/p99/max, serve's own histogram) and serve's CPU use (getrusage of the child).
 //
 //   service_bench [--seconds 60] [--rate 10000] [--blades 4] [--transport tcp|udp] [--rt-priority N]
-//                 [--event-loop] [--busy-poll] [--no-live-view] [--cli PATH]
+//                 [--event-loop] [--busy-poll] [--no-live-view] [--rotor] [--cli PATH]
+//
+// --rotor: the blades are one rotor turning at 1 rev/s (the load's period): every record
+// carries the azimuth psi_1 = 2 pi t, blade b's frames are the load at its own azimuth
+// (shifted by b/N of a period), and serve runs --rotor with its multiblade output on UDP to
+// the collector and the rotor logs. The table adds the rotor frames, the ones given up, the
+// rotor output's latency, and how far the tip w_0/w_1c/w_1s/w_d of the rotor output are from
+// the Coleman sums evaluated here on the blades' own output datagrams.
 //
 // Each blade: input mbdyn://127.0.0.1:P?listen&time (or udp://), output udp:// to a collector
 // in this program, log to a temporary file (rotated at 16 MiB, one kept); serve runs the live
@@ -91,6 +98,7 @@ int main(int argc, char** argv) {
     return false;
   };
   const bool event_loop = flag("--event-loop"), busy_poll = flag("--busy-poll"), live_view = !flag("--no-live-view");
+  const bool rotor = flag("--rotor");
   if (transport != "tcp" && transport != "udp") {
     fmt::print(stderr, "service_bench: --transport must be tcp or udp\n");
     return 2;
@@ -125,6 +133,14 @@ int main(int argc, char** argv) {
     args.push_back("--http");
     args.push_back("127.0.0.1:0");
   }
+  int rotor_port = -1;
+  if (rotor) {
+    rotor_port = free_port(SOCK_DGRAM);
+    for (const std::string& a : {std::string("--rotor"), std::string("--rotor-output"),
+                                 fmt::format("udp://127.0.0.1:{}", rotor_port), std::string("--rotor-log"),
+                                 (dir / "mbc.csv").string(), std::string("--rotor-tpp"), (dir / "tpp.csv").string()})
+      args.push_back(a);
+  }
   for (int b = 0; b < blades; ++b) {
     in_ports.push_back(free_port(transport == "tcp" ? SOCK_STREAM : SOCK_DGRAM));
     out_ports.push_back(free_port(SOCK_DGRAM));
@@ -134,16 +150,18 @@ int main(int argc, char** argv) {
                                                   : fmt::format("udp://127.0.0.1:{}", in_ports[b]),
                                out_ports[b], (dir / fmt::format("log{}.csv", b)).string(), b + 1));
   }
-  // Collectors of the output datagrams (bound before serve starts sending).
+  // Collectors of the output datagrams (bound before serve starts sending); the rotor's last.
   std::vector<int> out_fds;
-  for (int b = 0; b < blades; ++b) {
+  if (rotor) out_ports.push_back(rotor_port);
+  for (const int port : out_ports) {
     const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
     const int big = 8 << 20;
     ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &big, sizeof big);
-    const sockaddr_in a = loopback(out_ports[b]);
+    const sockaddr_in a = loopback(port);
     ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
     out_fds.push_back(fd);
   }
+  const int points = static_cast<int>(config.layout.stations.size()) + 1;  // the stations and the tip (last)
   std::vector<char*> cargv;
   for (auto& a : args) cargv.push_back(a.data());
   cargv.push_back(nullptr);
@@ -167,6 +185,16 @@ int main(int argc, char** argv) {
     sent_at.push_back(std::make_unique<std::atomic<std::int64_t>[]>(static_cast<std::size_t>(total)));
     end_to_end_us[static_cast<std::size_t>(b)].reserve(static_cast<std::size_t>(total));
   }
+  // --rotor: each blade's output tip w per frame, and the rotor output's tip coordinates and
+  // end-to-end latency (from the last blade's send of that frame).
+  std::vector<double> tip_w, rotor_tip;
+  std::vector<double> rotor_e2e_us;
+  std::atomic<std::uint64_t> rotor_received{0};
+  if (rotor) {
+    tip_w.assign(static_cast<std::size_t>(total * blades), NAN);
+    rotor_tip.assign(static_cast<std::size_t>(total * blades), NAN);
+    rotor_e2e_us.reserve(static_cast<std::size_t>(total));
+  }
   const auto since_start = [&] { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(); };
   std::atomic<bool> done{false};
   std::vector<std::atomic<std::uint64_t>> received(static_cast<std::size_t>(blades));
@@ -182,8 +210,23 @@ int main(int argc, char** argv) {
           const std::int64_t now = since_start();
           stream::UdpHeader h;
           if (stream::decode_header(buf.data(), buf.size(), h) && !(h.flags & stream::udp_flag_end)) {
-            received[b].fetch_add(1);
             const std::int64_t k = std::llround(h.time * rate);  // the record's time is k / rate
+            if (rotor && b == static_cast<std::size_t>(blades)) {
+              // psi, beta_0, beta_1c, beta_1s, then v_0[P] .. v_d[P], w_0[P] .. (docs/realtime.md)
+              rotor_received.fetch_add(1);
+              if (k < 0 || k >= total) continue;
+              for (int c = 0; c < blades; ++c)
+                rotor_tip[static_cast<std::size_t>(k * blades + c)] =
+                    stream::datagram_value(buf.data(), static_cast<std::size_t>(4 + (blades + c) * points + points - 1));
+              std::int64_t last = 0;
+              for (int q = 0; q < blades; ++q)
+                last = std::max(last, sent_at[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)].load(std::memory_order_relaxed));
+              if (rotor_e2e_us.size() < rotor_e2e_us.capacity()) rotor_e2e_us.push_back(1e-3 * static_cast<double>(now - last));
+              continue;
+            }
+            received[b].fetch_add(1);
+            if (rotor && k >= 0 && k < total)  // values v[P], w[P], phi[P]: the tip w is w[P - 1]
+              tip_w[static_cast<std::size_t>(k * blades) + b] = stream::datagram_value(buf.data(), static_cast<std::size_t>(2 * points - 1));
             auto& e2e = end_to_end_us[b];
             if (k >= 0 && k < total && e2e.size() < e2e.capacity())
               e2e.push_back(1e-3 * static_cast<double>(now - sent_at[b][static_cast<std::size_t>(k)].load(std::memory_order_relaxed)));
@@ -217,25 +260,30 @@ int main(int argc, char** argv) {
         ::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
       }
       if (fd < 0) return;
-      std::vector<double> record(n + 1);
-      std::vector<unsigned char> dg(stream::udp_header_size + 8 * n);
+      const std::size_t values = n + (rotor ? 1 : 0);  // + the azimuth
+      std::vector<double> record(values + 1), own(values);
+      std::vector<unsigned char> dg(stream::udp_header_size + 8 * values);
+      const int shift = rotor ? b * period / blades : 0;  // blade b sits b/N of a revolution ahead
       for (std::int64_t k = 0; k < total; ++k) {
         const auto due = start + std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 * k / rate));
         std::this_thread::sleep_until(due);
         const double late = std::chrono::duration<double, std::micro>(Clock::now() - due).count();
         if (late > worst_late_us[b]) worst_late_us[b] = late;
-        const double* f = frames.data() + static_cast<std::size_t>(k % period) * n;
+        const double* load = frames.data() + static_cast<std::size_t>((k + shift) % period) * n;
+        std::copy(load, load + n, own.begin());
+        if (rotor) own[n] = 2 * std::numbers::pi * static_cast<double>(k % period) / period;  // psi_1, 1 rev/s
+        const double* f = own.data();
         sent_at[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)].store(since_start(), std::memory_order_relaxed);
         bool ok = false;
         if (transport == "tcp") {
           record[0] = static_cast<double>(k) / rate;
-          std::copy(f, f + n, record.begin() + 1);
+          std::copy(f, f + values, record.begin() + 1);
           ok = ::send(fd, record.data(), record.size() * 8, MSG_NOSIGNAL) == static_cast<ssize_t>(record.size() * 8);
         } else {
           stream::UdpHeader h;
           h.sequence = static_cast<std::uint64_t>(k);
           h.time = static_cast<double>(k) / rate;
-          h.count = static_cast<std::uint32_t>(n);
+          h.count = static_cast<std::uint32_t>(values);
           const std::size_t size = stream::encode_datagram(dg.data(), dg.size(), h, f);
           ok = ::send(fd, dg.data(), size, 0) == static_cast<ssize_t>(size);
         }
@@ -303,9 +351,51 @@ int main(int argc, char** argv) {
                "p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us over {} frames\n",
                at(0.5), at(0.99), e2e.back(), e2e.size());
   }
+  std::uint64_t rotor_lost = 0;
+  if (rotor) {
+    const auto& r = stats["rotor"];
+    // The Coleman sums of the blades' own tip w at the same frame, against the rotor output.
+    double worst = 0, scale = 0;
+    std::int64_t checked = 0;
+    for (std::int64_t k = 0; k < total; ++k) {
+      const double psi1 = 2 * std::numbers::pi * static_cast<double>(k % period) / period;
+      bool complete = !std::isnan(rotor_tip[static_cast<std::size_t>(k * blades)]);
+      for (int b = 0; b < blades && complete; ++b) complete = !std::isnan(tip_w[static_cast<std::size_t>(k * blades + b)]);
+      if (!complete) continue;
+      ++checked;
+      std::vector<double> expect(static_cast<std::size_t>(blades), 0.0);
+      for (int b = 0; b < blades; ++b) {
+        const double x = tip_w[static_cast<std::size_t>(k * blades + b)], psi = psi1 + 2 * std::numbers::pi * b / blades;
+        scale = std::max(scale, std::abs(x));
+        expect[0] += x / blades;
+        for (int h = 1; 2 * h < blades; ++h) {
+          expect[static_cast<std::size_t>(2 * h - 1)] += 2.0 / blades * x * std::cos(h * psi);
+          expect[static_cast<std::size_t>(2 * h)] += 2.0 / blades * x * std::sin(h * psi);
+        }
+        if (blades % 2 == 0) expect[static_cast<std::size_t>(blades - 1)] += (b % 2 ? -x : x) / blades;
+      }
+      for (int c = 0; c < blades; ++c)
+        worst = std::max(worst, std::abs(expect[static_cast<std::size_t>(c)] - rotor_tip[static_cast<std::size_t>(k * blades + c)]));
+    }
+    rotor_lost = static_cast<std::uint64_t>(total) - r["frames"].get<std::uint64_t>();
+    fmt::print("rotor: {} frames of {} ({} given up, {} late), {} output datagrams; serve's latency (last blade's "
+               "receipt to rotor output) p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us\n",
+               r["frames"].get<std::uint64_t>(), total, r["incomplete"].get<std::uint64_t>(), r["late"].get<std::uint64_t>(),
+               rotor_received.load(), r["latency_us"]["p50"].get<double>(), r["latency_us"]["p99"].get<double>(),
+               r["latency_us"]["max"].get<double>());
+    if (!rotor_e2e_us.empty()) {
+      std::sort(rotor_e2e_us.begin(), rotor_e2e_us.end());
+      const auto at = [&](double q) { return rotor_e2e_us[static_cast<std::size_t>(q * static_cast<double>(rotor_e2e_us.size() - 1))]; };
+      fmt::print("rotor end to end (the last blade's send() to the rotor datagram's recv()): p50 {:.0f} us, p99 {:.0f} us, "
+                 "max {:.0f} us\n", at(0.5), at(0.99), rotor_e2e_us.back());
+    }
+    fmt::print("rotor output against the Coleman sums of the blades' output tip w, {} frames: max |difference| {:.3g} m "
+               "(tip w up to {:.3g} m)\n", checked, worst, scale);
+    if (!(worst <= 1e-12 * std::max(scale, 1e-300))) rotor_lost += 1;  // a wrong rotor output fails the run
+  }
   fmt::print("serve CPU: {:.2f} s user+system in {:.1f} s wall = {:.1f} % of one core ({:.2f} us per frame)\n", cpu,
              wall, 100.0 * cpu / wall, 1e6 * cpu / (blades * seconds * rate));
   std::error_code ec;
   fs::remove_all(dir, ec);
-  return all_drops == 0 ? 0 : 3;
+  return all_drops == 0 && rotor_lost == 0 ? 0 : 3;
 }

@@ -9,6 +9,8 @@
 
 #include <Eigen/QR>
 
+#include <fmt/core.h>
+
 #include "beamsense/core/error.hpp"
 
 namespace beamsense {
@@ -213,6 +215,81 @@ HarmonicAnalysis per_rev_harmonics(const Eigen::VectorXd& psi, const Eigen::Vect
     h.harmonics.push_back(r);
   }
   return h;
+}
+
+RevolutionHarmonics::RevolutionHarmonics(int blades, int quantities, int harmonics)
+    : blades_(blades), quantities_(quantities), harmonics_(harmonics) {
+  if (blades < 1 || quantities < 1 || harmonics < 1)
+    throw InputError(fmt::format("per-rev harmonics: blades {}, quantities {}, harmonics {}; expected each >= 1", blades,
+                                 quantities, harmonics));
+  sums_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(blades) * quantities * (2 * harmonics + 1));
+  previous_ = sums_;
+  now_ = sums_;
+  result_ = Eigen::VectorXd::Constant(sums_.size(), std::numeric_limits<double>::quiet_NaN());
+}
+
+bool RevolutionHarmonics::add(double psi1, const Eigen::Ref<const Eigen::MatrixXd>& values) noexcept {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  assert(values.rows() == quantities_ && values.cols() == blades_);
+  if (!std::isfinite(psi1)) return false;
+  const double step = have_previous_ ? std::remainder(psi1 - previous_raw_, two_pi) : 0.0;
+  const double before = psi_;
+  psi_ = have_previous_ ? psi_ + step : psi1;
+  previous_raw_ = psi1;
+  // This sample's integrands q cos(n psi_k), q sin(n psi_k) (and q), by the rotation recurrence.
+  const int terms = 2 * harmonics_ + 1;
+  for (int k = 0; k < blades_; ++k) {
+    const double psi_k = psi_ + two_pi * k / blades_;
+    const double c1 = std::cos(psi_k), s1 = std::sin(psi_k);
+    for (int q = 0; q < quantities_; ++q) {
+      const double x = values(q, k);
+      double* term = now_.data() + (static_cast<Eigen::Index>(k) * quantities_ + q) * terms;
+      term[0] = x;
+      double c = c1, s = s1;
+      for (int n = 1; n <= harmonics_; ++n) {
+        term[2 * n - 1] = x * c;
+        term[2 * n] = x * s;
+        const double next_c = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = next_c;
+      }
+    }
+  }
+  const bool first = !have_previous_;
+  have_previous_ = true;
+  bool closed = false;
+  if (first || !(step > 0)) {
+    started_ = false;  // the first sample, or a step back: wait for the next turn
+  } else if (std::floor(psi_ / two_pi) != std::floor(before / two_pi)) {
+    // psi_1 passed the turn B: split this step there (the integrands interpolated linearly),
+    // close the open revolution at B and start the next one.
+    const double turn = std::floor(psi_ / two_pi), B = turn * two_pi;
+    const double t = (B - before) / step;
+    for (Eigen::Index i = 0; i < now_.size(); ++i) {
+      const double at_b = previous_(i) + (now_(i) - previous_(i)) * t;
+      if (started_) sums_(i) += 0.5 * (previous_(i) + at_b) * (B - before);
+      previous_(i) = at_b;  // the start of the new revolution's first piece
+    }
+    if (started_) {
+      weight_ += B - before;
+      const double scale = 1.0 / weight_;
+      for (Eigen::Index i = 0; i < sums_.size(); ++i) result_(i) = sums_(i) * ((i % terms) == 0 ? scale : 2 * scale);
+      revolution_ = open_revolution_;
+      closed_samples_ = samples_;
+      closed = true;
+    }
+    started_ = true;
+    open_revolution_ = static_cast<std::int64_t>(turn);
+    sums_ = 0.5 * (previous_ + now_) * (psi_ - B);
+    weight_ = psi_ - B;
+    samples_ = 1;
+  } else if (started_) {
+    sums_ += 0.5 * (previous_ + now_) * step;  // the trapezoid of this step
+    weight_ += step;
+    ++samples_;
+  }
+  previous_ = now_;
+  return closed;
 }
 
 }  // namespace beamsense

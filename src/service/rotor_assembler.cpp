@@ -52,6 +52,24 @@ RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> po
     o.xi_column = false;
     tpp_sink_ = stream::make_log(spec.tpp, o, stats_.output);
   }
+  if (!spec.harmonics.empty()) {
+    if (spec.max_harmonic < 1 || spec.max_harmonic > 100)
+      throw InputError(fmt::format("serve --rotor-harmonics: {} harmonics; expected 1 to 100", spec.max_harmonic));
+    harmonics_ = std::make_unique<RevolutionHarmonics>(N, 3, spec.max_harmonic);
+    tip_values_ = Eigen::MatrixXd::Zero(3, N);
+    stream::LogOptions o = log_options;
+    o.columns = {"revolution", "blade", "samples"};
+    for (const char* q : {"v", "w", "phi"}) {
+      o.columns.push_back(std::string(q) + "_mean");
+      for (int n = 1; n <= spec.max_harmonic; ++n) {
+        o.columns.push_back(fmt::format("{}_{}c", q, n));
+        o.columns.push_back(fmt::format("{}_{}s", q, n));
+      }
+    }
+    o.xi_column = false;
+    harmonics_record_.assign(o.columns.size() * static_cast<std::size_t>(N), 0.0);
+    harmonics_sink_ = stream::make_log(spec.harmonics, o, stats_.output);
+  }
 }
 
 RotorAssembler::~RotorAssembler() { close(); }
@@ -174,6 +192,37 @@ void RotorAssembler::emit(Slot& slot) noexcept {
     t.record_values = 4;
     tpp_sink_->write(t);
   }
+  if (harmonics_) {
+    for (int k = 0; k < N; ++k)
+      for (int q = 0; q < 3; ++q) tip_values_(q, k) = slot.shapes(q * P + tip_, k);
+    if (harmonics_->add(slot.psi1, tip_values_)) {
+      // One row per blade: revolution, blade (1-based), samples, then per quantity the mean
+      // and the cosine and sine of each harmonic.
+      const int K = harmonics_->harmonics();
+      auto at = [&](int column, int k) -> double& {
+        return harmonics_record_[static_cast<std::size_t>(column * N + k)];
+      };
+      for (int k = 0; k < N; ++k) {
+        at(0, k) = static_cast<double>(harmonics_->revolution());
+        at(1, k) = k + 1;
+        at(2, k) = harmonics_->samples();
+        for (int q = 0; q < 3; ++q) {
+          const int base = 3 + q * (2 * K + 1);
+          at(base, k) = harmonics_->mean(q, k);
+          for (int n = 1; n <= K; ++n) {
+            at(base + 2 * n - 1, k) = harmonics_->cosine(q, k, n);
+            at(base + 2 * n, k) = harmonics_->sine(q, k, n);
+          }
+        }
+      }
+      stream::OutFrame h;
+      h.time = slot.time;
+      h.points = N;
+      h.record = harmonics_record_.data();
+      h.record_values = static_cast<int>(harmonics_record_.size());
+      harmonics_sink_->write(h);
+    }
+  }
   if (publisher_) {
     RotorLiveFrame live;
     live.time = slot.time;
@@ -190,7 +239,7 @@ void RotorAssembler::emit(Slot& slot) noexcept {
 void RotorAssembler::tick(Clock::time_point now) noexcept {
   if (lock_.test_and_set(std::memory_order_acquire)) return;  // a frame is being written: it ticks itself
   if (!closed_) {
-    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get()})
+    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
       if (sink) sink->tick(now);
   }
   unlock();
@@ -205,7 +254,7 @@ void RotorAssembler::close() noexcept {
         s.used = false;
         stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
       }
-    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get()})
+    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
       if (sink) sink->close();
   }
   unlock();

@@ -8,6 +8,7 @@
 #include <functional>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -288,6 +289,78 @@ TEST(Multiblade, BadInputIsAnInputErrorNamingTheField) {
   psi = Eigen::VectorXd::LinSpaced(8, 0.0, 2 * kPi * 7 / 8);
   x = Eigen::VectorXd::Zero(8);
   EXPECT_NE(message_of([&] { per_rev_harmonics(psi, x, 4); }).find("2 K + 1"), std::string::npos);
+}
+
+// ---- RevolutionHarmonics (real time, revolution by revolution) -------------------------
+
+/// Blade k's signal at its azimuth: a + b cos psi + c sin psi + d cos 2 psi + e sin 3 psi.
+double known(double psi, int q) {
+  return 0.5 + q - 0.2 * std::cos(psi) + (0.3 + q) * std::sin(psi) + 0.05 * q * std::cos(2 * psi) + 0.01 * std::sin(3 * psi);
+}
+
+TEST(RevolutionHarmonics, EquallySpacedSamplesGiveTheKnownHarmonicsOfEachRevolutionAndBlade) {
+  const int N = 4, Q = 3, K = 4, M = 36;
+  RevolutionHarmonics h(N, Q, K);
+  Eigen::MatrixXd values(Q, N);
+  std::vector<std::int64_t> closed;
+  closed.reserve(16);
+  const long before = test::allocations();
+  for (int i = 0; i <= 3 * M + 5; ++i) {
+    const double psi1 = 0.1 + 2 * std::numbers::pi * i / M;  // wrapped to [0, 2 pi) below: the class unwraps
+    for (int k = 0; k < N; ++k)
+      for (int q = 0; q < Q; ++q) values(q, k) = known(psi1 + 2 * std::numbers::pi * k / N, q);
+    if (h.add(std::fmod(psi1, 2 * std::numbers::pi), values)) {
+      closed.push_back(h.revolution());
+      EXPECT_EQ(h.samples(), M);
+      for (int k = 0; k < N; ++k)
+        for (int q = 0; q < Q; ++q) {
+          EXPECT_NEAR(h.mean(q, k), 0.5 + q, 1e-13);
+          EXPECT_NEAR(h.cosine(q, k, 1), -0.2, 1e-13);
+          EXPECT_NEAR(h.sine(q, k, 1), 0.3 + q, 1e-13);
+          EXPECT_NEAR(h.cosine(q, k, 2), 0.05 * q, 1e-13);
+          EXPECT_NEAR(h.sine(q, k, 2), 0.0, 1e-13);
+          EXPECT_NEAR(h.sine(q, k, 3), 0.01, 1e-13);
+          EXPECT_NEAR(h.cosine(q, k, 4), 0.0, 1e-13);
+        }
+    }
+  }
+  EXPECT_EQ(test::allocations(), before);
+  // Starts at psi = 0.1: the partial first turn is skipped, turns 1 and 2 are closed (turn 3 is open).
+  EXPECT_EQ(closed, (std::vector<std::int64_t>{1, 2}));
+}
+
+TEST(RevolutionHarmonics, EqualsTheLeastSquaresFitOverTheSameRevolution) {
+  // Irregular spacing: the running sum is a quadrature, the offline fit a least squares; with
+  // many samples per revolution both approach the true harmonics, and each other.
+  const int N = 3, K = 3;
+  RevolutionHarmonics h(N, 1, K);
+  Eigen::MatrixXd values(1, N);
+  std::vector<double> psi_rev, q_rev;
+  double psi1 = -0.3;
+  bool done = false;
+  for (int i = 0; !done && i < 100000; ++i) {
+    psi1 += 2 * std::numbers::pi / 720 * (1.0 + 0.5 * std::sin(0.37 * i));
+    for (int k = 0; k < N; ++k) values(0, k) = known(psi1 + 2 * std::numbers::pi * k / N, 1);
+    const bool closed = h.add(psi1, values) && h.revolution() == 1;
+    if (psi1 >= 2 * std::numbers::pi) {  // the revolution, and the sample that closes it (the fit's end)
+      psi_rev.push_back(psi1);
+      q_rev.push_back(values(0, 0));
+    }
+    done = closed;
+  }
+  ASSERT_TRUE(done);
+  Eigen::VectorXd psi = Eigen::Map<Eigen::VectorXd>(psi_rev.data(), static_cast<Eigen::Index>(psi_rev.size()));
+  Eigen::VectorXd q = Eigen::Map<Eigen::VectorXd>(q_rev.data(), static_cast<Eigen::Index>(q_rev.size()));
+  // per_rev_harmonics fits [psi_0, psi_0 + 2 pi), psi_0 the first sample past 2 pi.
+  const HarmonicAnalysis fit = per_rev_harmonics(psi, q, K);
+  EXPECT_NEAR(h.mean(0, 0), fit.mean, 2e-5);
+  for (int n = 1; n <= K; ++n) {
+    EXPECT_NEAR(h.cosine(0, 0, n), fit.harmonics[static_cast<std::size_t>(n - 1)].cosine, 2e-5) << n;
+    EXPECT_NEAR(h.sine(0, 0, n), fit.harmonics[static_cast<std::size_t>(n - 1)].sine, 2e-5) << n;
+  }
+  EXPECT_NEAR(h.sine(0, 0, 1), 1.3, 2e-5);  // and the truth
+  EXPECT_THROW(RevolutionHarmonics(0, 1, 1), InputError);
+  EXPECT_THROW(RevolutionHarmonics(1, 1, 0), InputError);
 }
 
 }  // namespace

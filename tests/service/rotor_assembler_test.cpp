@@ -167,6 +167,50 @@ TEST(RotorAssembler, CoordinatesAreTheBladesHarmonicsAndThePlaneFollowsFromTheTi
   }
 }
 
+TEST(RotorAssembler, EachRevolutionGivesEveryBladesTipHarmonics) {
+  // 36 equally spaced samples per revolution: the trapezoid over a revolution is the DFT, so
+  // each blade's tip harmonics are the a, b, c, d of its signal exactly (blade k at psi_k).
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.harmonics = (dir.path / "harmonics.csv").string();
+  spec.max_harmonic = 3;
+  {
+    RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+    for (int f = 0; f < 36 * 3 + 4; ++f) {
+      const double psi1 = -0.5 + 2 * kPi * f / 36;
+      for (int k = 0; k < kBlades; ++k) {
+        const Shapes s = blade_shape(k, psi1);
+        rotor.submit(k, 0.01 * f, psi1, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+      }
+    }
+    rotor.close();
+  }
+  const Table t = read_table(dir.path / "harmonics.csv");
+  ASSERT_EQ(t.header.size(), 4u + 3u * 7u);
+  EXPECT_EQ(t.header[4], "v_mean");
+  EXPECT_EQ(t.header.back(), "phi_3s");
+  // psi from -0.5 to 18.87: turns 0, 1 and 2 are complete (turn -1 is partial, turn 3 open).
+  ASSERT_EQ(t.rows.size(), 3u * kBlades);
+  const char* names[3] = {"v", "w", "phi"};
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& row = t.rows[r];
+    EXPECT_EQ(row[static_cast<std::size_t>(t.column("revolution"))], static_cast<double>(r / kBlades));
+    EXPECT_EQ(row[static_cast<std::size_t>(t.column("blade"))], static_cast<double>(r % kBlades + 1));
+    EXPECT_EQ(row[static_cast<std::size_t>(t.column("samples"))], 36.0);
+    for (int q = 0; q < 3; ++q) {
+      const Harmonics h = harmonics(q, 2);  // the tip
+      const std::string n = names[q];
+      auto col = [&](const std::string& c) { return row[static_cast<std::size_t>(t.column(n + "_" + c))]; };
+      EXPECT_NEAR(col("mean"), h.a, 1e-14) << r << n;
+      EXPECT_NEAR(col("1c"), h.b, 1e-14) << r << n;
+      EXPECT_NEAR(col("1s"), h.c, 1e-14) << r << n;
+      EXPECT_NEAR(col("2c"), h.d, 1e-14) << r << n;
+      EXPECT_NEAR(col("2s"), 0.0, 1e-14) << r << n;
+      EXPECT_NEAR(col("3c"), 0.0, 1e-14) << r << n;
+    }
+  }
+}
+
 TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnlyAndALateOneIsCounted) {
   TempDir dir;
   RotorServiceSpec spec;

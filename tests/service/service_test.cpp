@@ -622,10 +622,10 @@ struct RotorCase {
   std::vector<fs::path> blades;
   fs::path azimuth;
   int frames = 101;
-  explicit RotorCase(int skip_blade = -1, int skip_row = -1) {
+  explicit RotorCase(int skip_blade = -1, int skip_row = -1, int frame_count = 101) : frames(frame_count) {
     const fs::path history = dir.path / "h.csv", truth = dir.path / "ht.csv";
     EXPECT_EQ(run({"simulate", "-c", kExample, "--load", "Fy=-10000,Fz=-15000,Mt=800", "--history",
-                   "sin:period=1,duration=2", "--dt", "0.01", "--strains", history.string(), "--truth",
+                   fmt::format("sin:period=1,duration={}", frames / 100 + 1), "--dt", "0.01", "--strains", history.string(), "--truth",
                    truth.string()},
                   dir.path),
               0);
@@ -666,9 +666,11 @@ std::vector<std::vector<std::array<double, 3>>> frames_of(const fs::path& log, i
 }
 
 TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
-  RotorCase c;
+  RotorCase c(-1, -1, 226);  // 2.25 revolutions: the one from psi = 2 pi to 4 pi is complete
   std::vector<std::string> args = {"serve", "--rotor", "--rotor-log", (c.dir.path / "mbc.csv").string(), "--rotor-tpp",
-                                   (c.dir.path / "tpp.csv").string(), "--stats-json", (c.dir.path / "stats.json").string()};
+                                   (c.dir.path / "tpp.csv").string(), "--rotor-harmonics",
+                                   (c.dir.path / "harmonics.csv").string(), "--harmonics", "2",
+                                   "--stats-json", (c.dir.path / "stats.json").string()};
   for (int k = 0; k < 4; ++k) {
     args.push_back("--blade");
     args.push_back(fmt::format("config={},input=replay:{},log={},name=b{}", kExample, c.blades[k].string(),
@@ -747,6 +749,32 @@ TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
     EXPECT_NEAR(tpp.values(f, 2), b1c, 1e-14);
     EXPECT_NEAR(tpp.values(f, 3), b1s, 1e-14);
   }
+  // Per-rev harmonics of revolution 1 (frames 100..199, 100 equally spaced samples): the DFT
+  // of each blade's tip w, evaluated here at the blade's own azimuth.
+  const StrainCsv h = read_strain_csv((c.dir.path / "harmonics.csv").string(),
+                                      {"revolution", "blade", "samples", "w_mean", "w_1c", "w_1s", "w_2c", "w_2s"});
+  ASSERT_EQ(h.time.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(h.values(k, 0), 1.0);
+    EXPECT_EQ(h.values(k, 1), k + 1.0);
+    EXPECT_EQ(h.values(k, 2), 100.0);
+    double mean = 0, a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+    for (int f = 100; f < 200; ++f) {
+      const double x = blades[k][static_cast<std::size_t>(f)][P - 1][1];
+      const double psi = az.values(f, 0) + 2 * std::numbers::pi * k / 4;
+      mean += x / 100;
+      for (int n = 1; n <= 2; ++n) {
+        a[n] += 2 * x * std::cos(n * psi) / 100;
+        b[n] += 2 * x * std::sin(n * psi) / 100;
+      }
+    }
+    EXPECT_NEAR(h.values(k, 3), mean, 1e-12);
+    EXPECT_NEAR(h.values(k, 4), a[1], 1e-12);
+    EXPECT_NEAR(h.values(k, 5), b[1], 1e-12);
+    EXPECT_NEAR(h.values(k, 6), a[2], 1e-12);
+    EXPECT_NEAR(h.values(k, 7), b[2], 1e-12);
+  }
+  EXPECT_GT(std::abs(h.values(0, 5)), 0.03);  // the 1/rev flap
 }
 
 TEST(ServeRotor, StreamedBladesWithTheAzimuthFromReplayAndOneRecordMissing) {

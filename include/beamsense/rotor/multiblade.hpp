@@ -12,6 +12,7 @@
 ///   q_k = q_0 + sum_n (q_nc cos(n psi_k) + q_ns sin(n psi_k)) + q_d (-1)^(k-1).
 /// Odd N has no differential coordinate (no column is written for it); N = 1 gives q_0 = q_1,
 /// N = 2 gives q_0 and q_d only (two blades cannot separate cos from sin).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -140,5 +141,50 @@ struct HarmonicAnalysis {
 /// @throws InputError if K < 1, sizes differ, psi is not strictly increasing or finite, the
 /// record spans less than one revolution, or it has fewer than 2K + 1 samples in them.
 HarmonicAnalysis per_rev_harmonics(const Eigen::VectorXd& psi, const Eigen::VectorXd& signal, int max_harmonic);
+
+/// Per-rev harmonics revolution by revolution, sample by sample (real time: `serve --rotor`).
+/// Fed with blade 1's azimuth psi_1 and the N blades' quantities of each frame, it integrates
+/// for blade k at psi_k = psi_1 + 2 pi k / N the products q, q cos(n psi_k), q sin(n psi_k) by
+/// the trapezoidal rule in psi_1 over each revolution, from one multiple of 2 pi to the next
+/// (the step across a turn is split there, the integrands interpolated linearly; the first,
+/// partial revolution is skipped):
+///   mean = S_0 / W,  a_n = 2 S_cn / W,  b_n = 2 S_sn / W,  W = 2 pi (the steps' sum).
+/// For equally spaced samples, M per revolution with M > 2K, this is the DFT over the
+/// revolution (exact for harmonics up to K); for uneven spacing the error is second order in
+/// the step. A missing sample is bridged by the trapezoid over the longer step.
+/// The azimuth may come wrapped: a step is taken as remainder(psi - previous, 2 pi), so steps
+/// must stay below pi (fewer than 2 samples per revolution cannot be followed).
+class RevolutionHarmonics {
+ public:
+  /// @throws InputError if blades < 1, quantities < 1 or harmonics < 1.
+  RevolutionHarmonics(int blades, int quantities, int harmonics);
+  /// One frame: `values` is (quantities x blades), column k = blade k+1. Allocation-free.
+  /// @returns true when this sample closed a revolution (its results are then available
+  /// until the next true; the sample itself starts the next revolution).
+  bool add(double psi1, const Eigen::Ref<const Eigen::MatrixXd>& values) noexcept;
+  int blades() const { return blades_; }
+  int quantities() const { return quantities_; }
+  int harmonics() const { return harmonics_; }
+  /// The revolution last closed: floor(psi_1 / 2 pi) at its start (unwrapped psi_1).
+  std::int64_t revolution() const { return revolution_; }
+  int samples() const { return closed_samples_; }  ///< samples in the revolution last closed
+  /// Results of the revolution last closed, for quantity q of blade k (0-based).
+  double mean(int q, int k) const { return result_(index(q, k, 0)); }
+  double cosine(int q, int k, int n) const { return result_(index(q, k, 2 * n - 1)); }  ///< a_n, n = 1..K
+  double sine(int q, int k, int n) const { return result_(index(q, k, 2 * n)); }        ///< b_n
+
+ private:
+  Eigen::Index index(int q, int k, int term) const {
+    return (static_cast<Eigen::Index>(k) * quantities_ + q) * (2 * harmonics_ + 1) + term;
+  }
+  int blades_, quantities_, harmonics_;
+  Eigen::VectorXd sums_, result_;
+  Eigen::VectorXd previous_, now_;  ///< the integrands at the previous sample and at this one
+  double previous_raw_ = 0.0, psi_ = 0.0;  ///< last raw input, unwrapped psi_1
+  bool have_previous_ = false, started_ = false;
+  double weight_ = 0.0;                   ///< sum of the steps in the open revolution
+  int samples_ = 0, closed_samples_ = 0;
+  std::int64_t revolution_ = 0, open_revolution_ = 0;
+};
 
 }  // namespace beamsense

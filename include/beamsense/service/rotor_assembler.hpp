@@ -36,6 +36,11 @@ struct RotorServiceSpec {
   /// beta_1c, beta_1s, then the coordinates in the multiblade CSV's column order, each over
   /// the P points: v_0[P], v_1c[P], ..., phi_d[P] (4 + 3 N P doubles).
   std::string output;
+  /// Per-rev harmonics CSV log, one row per blade at the end of each revolution of psi_1:
+  /// time,revolution,blade,samples,v_mean,v_1c,v_1s,...,v_<K>c,v_<K>s,w_mean,...,phi_<K>s of
+  /// each blade's tip v, w, phi over that revolution (RevolutionHarmonics).
+  std::string harmonics;
+  int max_harmonic = 4;  ///< K >= 1
 };
 
 /// What the rotor output has seen; read from any thread.
@@ -125,6 +130,10 @@ class RotorAssembler {
   double last_emitted_ = 0.0;
   bool emitted_any_ = false;
   std::unique_ptr<stream::Sink> log_, output_, tpp_sink_;  ///< multiblade log, output stream, TPP log
+  std::unique_ptr<RevolutionHarmonics> harmonics_;         ///< with RotorServiceSpec::harmonics
+  std::unique_ptr<stream::Sink> harmonics_sink_;
+  Eigen::MatrixXd tip_values_;          ///< (3 x N): tip v, w, phi of each blade
+  std::vector<double> harmonics_record_;  ///< the harmonics log's rows, column-major (column c, blade k at c N + k)
   RotorPublisher* publisher_ = nullptr;
   RotorStats stats_;
   std::atomic_flag lock_ = ATOMIC_FLAG_INIT;
