@@ -175,6 +175,40 @@ void init_rotor(py::module_& m) {
       py::arg("psi"), py::arg("signal"), py::arg("max_harmonic") = 4,
       "Least-squares per-rev harmonics 1..K of a blade's signal over its complete revolutions (psi unwrapped, "
       "strictly increasing [rad]).");
+  py::class_<RevolutionHarmonics>(m, "RevolutionHarmonics",
+                                  "Per-rev harmonics revolution by revolution, fed frame by frame (serve --rotor-harmonics): "
+                                  "the trapezoidal rule in psi_1 over each turn, blade k at psi_1 + 2 pi k / N.")
+      .def(py::init<int, int, int>(), py::arg("blades"), py::arg("quantities"), py::arg("harmonics") = 4)
+      .def(
+          "add",
+          [](RevolutionHarmonics& h, double psi1, const Eigen::MatrixXd& values) {
+            if (values.rows() != h.quantities() || values.cols() != h.blades())
+              throw InputError("RevolutionHarmonics.add: values is " + std::to_string(values.rows()) + " x " +
+                               std::to_string(values.cols()) + "; expected quantities x blades = " +
+                               std::to_string(h.quantities()) + " x " + std::to_string(h.blades()));
+            return h.add(psi1, values);
+          },
+          py::arg("psi1"), py::arg("values"),
+          "One frame: blade 1's azimuth [rad] and values (quantities x blades). True when it closed a revolution.")
+      .def_property_readonly("revolution", &RevolutionHarmonics::revolution, "the turn last closed: floor(psi_1 / 2 pi)")
+      .def_property_readonly("samples", &RevolutionHarmonics::samples, "samples in the revolution last closed")
+      .def(
+          "result",
+          [](const RevolutionHarmonics& h) {
+            // (quantities x blades x (2K + 1)): mean, then cosine and sine of each harmonic
+            py::array_t<double> out({h.quantities(), h.blades(), 2 * h.harmonics() + 1});
+            auto r = out.mutable_unchecked<3>();
+            for (int q = 0; q < h.quantities(); ++q)
+              for (int k = 0; k < h.blades(); ++k) {
+                r(q, k, 0) = h.mean(q, k);
+                for (int n = 1; n <= h.harmonics(); ++n) {
+                  r(q, k, 2 * n - 1) = h.cosine(q, k, n);
+                  r(q, k, 2 * n) = h.sine(q, k, n);
+                }
+              }
+            return out;
+          },
+          "The revolution last closed as an array (quantities x blades x (2K + 1)): mean, a_1, b_1, ..., a_K, b_K.");
 }
 
 }  // namespace beamsense::python

@@ -80,6 +80,43 @@ def test_tip_path_plane_and_harmonics_recover_a_prescribed_flapping():
     assert h["revolutions"] == 1
 
 
+def test_revolution_harmonics_are_numpys_dft_of_each_revolution():
+    n, m = 3, 40  # blades, samples per revolution
+    psi1 = -0.7 + 2 * np.pi * np.arange(3 * m + 2) / m
+    h = beamsense.RevolutionHarmonics(n, 2, 3)
+    closed = []
+    rng = np.random.default_rng(3)
+    coef = rng.normal(size=(2, 7))  # per quantity: mean, a1, b1, a2, b2, a3, b3
+
+    def signal(q, psi):
+        return coef[q, 0] + sum(coef[q, 2 * k - 1] * np.cos(k * psi) + coef[q, 2 * k] * np.sin(k * psi) for k in (1, 2, 3))
+
+    frames = []
+    for p in psi1:
+        psi = p + 2 * np.pi * np.arange(n) / n
+        values = np.array([[signal(q, x) for x in psi] for q in range(2)])
+        frames.append(values)
+        if h.add(float(np.mod(p, 2 * np.pi)), values):  # wrapped on purpose
+            closed.append((h.revolution, h.samples, h.result()))
+    # Fed wrapped, psi_1 is unwrapped from its first value, mod(-0.7, 2 pi) = 5.58 (turn 0): the
+    # turns [0, 2 pi) and [2 pi, 4 pi) of psi1 are counted as revolutions 1 and 2.
+    assert [c[0] for c in closed] == [1, 2]
+    for rev, samples, result in closed:
+        assert samples == m
+        idx = [i for i, p in enumerate(psi1) if (rev - 1) * 2 * np.pi <= p < rev * 2 * np.pi]
+        for q in range(2):
+            for k in range(n):
+                x = np.array([frames[i][q, k] for i in idx])
+                psi = psi1[idx] + 2 * np.pi * k / n
+                expected = [x.mean()]
+                for j in (1, 2, 3):
+                    expected += [2 * (x * np.cos(j * psi)).mean(), 2 * (x * np.sin(j * psi)).mean()]
+                np.testing.assert_allclose(result[q, k], expected, atol=1e-12)
+                np.testing.assert_allclose(result[q, k], coef[q], atol=1e-12)
+    with pytest.raises(beamsense.InputError, match="expected quantities x blades = 2 x 3"):
+        h.add(0.0, np.zeros((3, 2)))
+
+
 def test_errors_name_what_is_wrong():
     bad = beamsense.BladeSection(ei_flap=-1.0, ei_lag=EI, gj=1.0, mass=M)
     with pytest.raises(beamsense.InputError, match="ei_flap"):

@@ -165,7 +165,8 @@ class RevolutionHarmonics {
   int blades() const { return blades_; }
   int quantities() const { return quantities_; }
   int harmonics() const { return harmonics_; }
-  /// The revolution last closed: floor(psi_1 / 2 pi) at its start (unwrapped psi_1).
+  /// The revolution last closed: floor(psi_1 / 2 pi) at its start, psi_1 unwrapped from the
+  /// first value given (a wrapped input starting at 5.6 rad counts the next turn as 1).
   std::int64_t revolution() const { return revolution_; }
   int samples() const { return closed_samples_; }  ///< samples in the revolution last closed
   /// Results of the revolution last closed, for quantity q of blade k (0-based).
