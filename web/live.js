@@ -251,7 +251,8 @@
     names.forEach((n, k) => {
       const s = document.createElement('span');
       s.className = 'key';
-      s.innerHTML = `<span class="swatch" style="border-color:${PALETTE[k % PALETTE.length]}"></span>${n}: tip w`;
+      s.innerHTML = `<span class="swatch" style="border-color:${PALETTE[k % PALETTE.length]}"></span>`;
+      s.appendChild(document.createTextNode(`${n}: tip w`));  // a blade name is the user's text
       legend.appendChild(s);
     });
     [['coning \u03b2\u2080', PLANE_COLOURS[0]], ['longitudinal \u03b2\u2081c', PLANE_COLOURS[1]], ['lateral \u03b2\u2081s', PLANE_COLOURS[2]]].forEach(([n, c]) => {
@@ -307,7 +308,7 @@
     ctx.textBaseline = 'middle';
     if (!f) return 0;
     let wmax = 0;
-    for (const x of f.tip_w) if (x !== null && isFinite(x)) wmax = Math.max(wmax, Math.abs(x));
+    for (const x of f.tip_w) if (x !== null && Number.isFinite(x)) wmax = Math.max(wmax, Math.abs(x));
     for (let k = 0; k < n; ++k) {
       const psi = f.azimuth + 2 * Math.PI * k / n;
       const ux = Math.sin(psi), uy = Math.cos(psi);  // canvas y grows downwards: psi = 0 is down
@@ -319,8 +320,8 @@
       ctx.lineTo(cx + ux * r1, cy + uy * r1);
       ctx.stroke();
       const tw = f.tip_w[k];
-      const size = 4 + (wmax > 0 && isFinite(tw) ? 6 * Math.abs(tw) / wmax : 0);
-      ctx.fillStyle = tw > 0 ? '#c62828' : '#1565c0';
+      const size = 4 + (wmax > 0 && Number.isFinite(tw) ? 6 * Math.abs(tw) / wmax : 0);
+      ctx.fillStyle = !Number.isFinite(tw) ? '#8a94a1' : tw > 0 ? '#c62828' : '#1565c0';  // grey: no value
       ctx.beginPath();
       ctx.arc(cx + ux * r1, cy + uy * r1, size, 0, 2 * Math.PI);
       ctx.fill();
@@ -329,7 +330,7 @@
       ctx.textAlign = 'center';
       ctx.fillText(String(k + 1), cx + ux * (r1 - 16) + uy * 10, cy + uy * (r1 - 16) - ux * 10);
       ctx.textAlign = 'left';
-      ctx.fillText(`${k + 1} ${r.names[k]}: ${isFinite(tw) ? (tw * 1e3).toFixed(1) : '\u2013'} mm`, 6, 26 + 15 * k);
+      ctx.fillText(`${k + 1} ${r.names[k]}: ${Number.isFinite(tw) ? (tw * 1e3).toFixed(1) : '\u2013'} mm`, 6, 26 + 15 * k);
     }
     ctx.fillStyle = '#1d232b';
     ctx.beginPath();
@@ -354,7 +355,7 @@
     const r = rotor;
     if (!r || !r.latest) return;
     const f = r.latest;
-    const deg = (x) => (x === null || !isFinite(x) ? '\u2013' : `${(x * DEG).toFixed(3)}\u00b0`);
+    const deg = (x) => (x === null || !Number.isFinite(x) ? '\u2013' : `${(x * DEG).toFixed(3)}\u00b0`);
     const psi = (((f.azimuth * DEG) % 360) + 360) % 360;
     r.info.textContent = `t = ${f.t.toFixed(3)} s \u00b7 \u03c8\u2081 = ${psi.toFixed(1)}\u00b0 \u00b7 ` +
       `tip-path plane: coning ${deg(f.coning)}, longitudinal ${deg(f.longitudinal)}, lateral ${deg(f.lateral)}`;
@@ -366,7 +367,7 @@
     const times = frames.map((x) => x.t);
     const range = (series) => {
       let lo = Infinity, hi = -Infinity;
-      for (const s of series) for (const y of s.ys) if (y !== null && isFinite(y)) { if (y < lo) lo = y; if (y > hi) hi = y; }
+      for (const s of series) for (const y of s.ys) if (y !== null && Number.isFinite(y)) { if (y < lo) lo = y; if (y > hi) hi = y; }
       return niceRange(lo, hi, 5);
     };
     const plane = ['coning', 'longitudinal', 'lateral'].map((key, i) => ({

@@ -16,7 +16,17 @@ using stream::Clock;
 
 namespace {
 
+/// The options with the quantities of `points` points, after the checks that must come first.
 MultibladeOptions with_quantities(MultibladeOptions options, std::size_t points) {
+  if (points == 0) throw InputError("serve --rotor: the blades have no output points");
+  if (options.blades > 64) throw InputError(fmt::format("serve --rotor: {} blades; at most 64", options.blades));
+  // The ring holds slots x 3 P N doubles: keep it well below the machine (1 GiB).
+  const double bytes = 8.0 * static_cast<double>(RotorAssembler::slots) * 3.0 * static_cast<double>(points) *
+                       std::max(options.blades, 1);
+  if (bytes > 1024.0 * 1024.0 * 1024.0)
+    throw InputError(fmt::format("serve --rotor: {} blades of {} output points need {:.1f} GiB of assembly slots; "
+                                 "expected at most 1 GiB (fewer output points)",
+                                 options.blades, points, bytes / (1024.0 * 1024.0 * 1024.0)));
   options.quantities = static_cast<int>(3 * points);
   return options;
 }
@@ -26,13 +36,15 @@ MultibladeOptions with_quantities(MultibladeOptions options, std::size_t points)
 RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> points, const RotorServiceSpec& spec,
                                const stream::LogOptions& log_options)
     : config_(with_quantities(options, points.size())), work_(config_), points_(std::move(points)) {
-  if (points_.empty()) throw InputError("serve --rotor: the blades have no output points");
-  if (config_.blades() > 64) throw InputError(fmt::format("serve --rotor: {} blades; at most 64", config_.blades()));
   tip_ = static_cast<int>(std::max_element(points_.begin(), points_.end()) - points_.begin());
   const auto P = static_cast<Eigen::Index>(points_.size());
   const int N = config_.blades();
   slots_.resize(static_cast<std::size_t>(slots));
   for (Slot& s : slots_) s.shapes = Eigen::MatrixXd::Zero(3 * P, N);
+  ready_.resize(static_cast<std::size_t>(ready_frames));
+  for (Slot& s : ready_) s.shapes = Eigen::MatrixXd::Zero(3 * P, N);
+  blade_last_.assign(static_cast<std::size_t>(N), 0.0);
+  blade_seen_.assign(static_cast<std::size_t>(N), 0);
   coordinates_ = Eigen::MatrixXd::Zero(3 * P, config_.coordinates());
   tips_ = Eigen::VectorXd::Zero(N);
   record_.assign(static_cast<std::size_t>(4 + 3 * P * config_.coordinates()), 0.0);
@@ -41,6 +53,7 @@ RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> po
     stream::LogOptions o = log_options;
     o.columns = multiblade_column_names(config_);
     o.xi_column = true;
+    o.option = "--rotor-log";
     log_ = stream::make_log(spec.log, o, stats_.output);
   }
   if (!spec.output.empty())
@@ -50,6 +63,7 @@ RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> po
     stream::LogOptions o = log_options;
     o.columns = {"azimuth", "coning", "longitudinal", "lateral"};
     o.xi_column = false;
+    o.option = "--rotor-tpp";
     tpp_sink_ = stream::make_log(spec.tpp, o, stats_.output);
   }
   if (!spec.harmonics.empty()) {
@@ -67,6 +81,7 @@ RotorAssembler::RotorAssembler(MultibladeOptions options, std::vector<double> po
       }
     }
     o.xi_column = false;
+    o.option = "--rotor-harmonics";
     harmonics_record_.assign(o.columns.size() * static_cast<std::size_t>(N), 0.0);
     harmonics_sink_ = stream::make_log(spec.harmonics, o, stats_.output);
   }
@@ -81,6 +96,12 @@ void RotorAssembler::lock() noexcept {
     if (spins > 64) std::this_thread::yield();
 }
 
+void RotorAssembler::give_up(Slot& s) noexcept {
+  s.used = false;
+  given_up_ = std::max(given_up_, s.time);
+  stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
+}
+
 void RotorAssembler::submit(int blade, double time, double psi1, const double* v, const double* w, const double* phi,
                             Clock::time_point received) noexcept {
   const int N = config_.blades();
@@ -90,10 +111,28 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     return;
   }
   lock();
-  if (closed_ || (emitted_any_ && !(time > last_emitted_))) {
-    // Its sample time was given up (or written without it, which cannot happen for an
-    // increasing time per blade): nothing to assemble it with any more.
-    if (!closed_) stats_.late.fetch_add(1, std::memory_order_relaxed);
+  if (closed_) {
+    unlock();
+    return;
+  }
+  const auto b = static_cast<std::size_t>(blade);
+  if (blade_seen_[b] && !(time > blade_last_[b])) {
+    // This blade's times went back: a new run (a reconnected input whose times restart). What
+    // is open belongs to the old run; the horizon of the old run no longer applies.
+    for (std::uint64_t i = tail_; i < head_; ++i)
+      if (slots_[i % slots].used) give_up(slots_[i % slots]);
+    tail_ = head_;
+    have_horizon_ = false;
+    last_emitted_ = given_up_ = -std::numeric_limits<double>::infinity();
+    // The other blades restart too (their times will go back as well): not a restart each.
+    std::fill(blade_seen_.begin(), blade_seen_.end(), 0);
+    stats_.restarts.fetch_add(1, std::memory_order_relaxed);
+  }
+  blade_seen_[b] = 1;
+  blade_last_[b] = time;
+  if (have_horizon_ && !(time > std::max(last_emitted_, given_up_))) {
+    // Its time was written already without it, or given up: nothing to assemble it with.
+    stats_.late.fetch_add(1, std::memory_order_relaxed);
     unlock();
     return;
   }
@@ -110,13 +149,17 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
   }
   if (!slot) {
     slot = &slots_[head_ % slots];
-    if (slot->used) stats_.incomplete.fetch_add(1, std::memory_order_relaxed);  // a full ring: the oldest goes
+    if (slot->used) {  // a full ring: the oldest time goes
+      give_up(*slot);
+      have_horizon_ = true;
+    }
     ++head_;
     if (head_ - tail_ > slots) tail_ = head_ - slots;
     slot->used = true;
     slot->time = time;
     slot->present = 0;
     slot->count = 0;
+    slot->mismatch = false;
     slot->psi1 = psi1;
     slot->received = received;
   }
@@ -126,7 +169,10 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     unlock();
     return;
   }
-  if (slot->count > 0 && std::abs(psi1 - slot->psi1) > 1e-9) stats_.azimuth_mismatch.fetch_add(1, std::memory_order_relaxed);
+  if (slot->count > 0 && std::abs(psi1 - slot->psi1) > 1e-9 && !slot->mismatch) {
+    slot->mismatch = true;  // counted once per time
+    stats_.azimuth_mismatch.fetch_add(1, std::memory_order_relaxed);
+  }
   if (blade == 0) slot->psi1 = psi1;  // the azimuth is blade 1's
   slot->present |= bit;
   ++slot->count;
@@ -137,22 +183,59 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     slot->shapes(P + j, blade) = w[j];
     slot->shapes(2 * P + j, blade) = phi[j];
   }
+  bool ready = false;
   if (slot->count == N) {
     // Each blade's times increase, so an older time still open can never complete now.
     for (std::uint64_t i = tail_; i < head_; ++i) {
       Slot& s = slots_[i % slots];
-      if (s.used && s.time < time) {
-        s.used = false;
-        stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
-      }
+      if (s.used && s.time < time) give_up(s);
     }
-    emit(*slot);
+    if (ready_head_ - ready_tail_ < ready_frames) {
+      // Handed to whichever thread writes the rotor outputs (below), so that a stalled sink
+      // holds up that thread only, never the lock the other blades take.
+      Slot& r = ready_[ready_head_ % ready_frames];
+      r.time = slot->time;
+      r.psi1 = slot->psi1;
+      r.received = slot->received;
+      r.shapes = slot->shapes;  // same size: no allocation
+      ++ready_head_;
+      ready = true;
+    } else {
+      stats_.output.output_skipped.fetch_add(1, std::memory_order_relaxed);  // the writer is stalled
+    }
     slot->used = false;
     last_emitted_ = time;
-    emitted_any_ = true;
+    have_horizon_ = true;
     while (tail_ < head_ && !slots_[tail_ % slots].used) ++tail_;
   }
   unlock();
+  if (ready) drain();
+}
+
+void RotorAssembler::drain() noexcept {
+  // Whoever holds writing_ writes every ready frame in order; the others leave theirs to it.
+  // After letting go it looks again, so that a frame queued meanwhile is not left behind.
+  for (;;) {
+    if (writing_.test_and_set(std::memory_order_acquire)) return;
+    for (;;) {
+      lock();
+      if (ready_tail_ == ready_head_) {
+        unlock();
+        break;
+      }
+      Slot& r = ready_[ready_tail_ % ready_frames];
+      unlock();
+      emit(r);  // r is not reused before ready_tail_ moves past it
+      lock();
+      ++ready_tail_;
+      unlock();
+    }
+    writing_.clear(std::memory_order_release);
+    lock();
+    const bool more = ready_tail_ != ready_head_;
+    unlock();
+    if (!more) return;
+  }
 }
 
 void RotorAssembler::emit(Slot& slot) noexcept {
@@ -237,27 +320,31 @@ void RotorAssembler::emit(Slot& slot) noexcept {
 }
 
 void RotorAssembler::tick(Clock::time_point now) noexcept {
-  if (lock_.test_and_set(std::memory_order_acquire)) return;  // a frame is being written: it ticks itself
-  if (!closed_) {
+  if (writing_.test_and_set(std::memory_order_acquire)) return;  // a frame is being written: it ticks itself
+  if (!sinks_closed_)
     for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
       if (sink) sink->tick(now);
-  }
-  unlock();
+  writing_.clear(std::memory_order_release);
 }
 
 void RotorAssembler::close() noexcept {
   lock();
-  if (!closed_) {
-    closed_ = true;
-    for (Slot& s : slots_)
-      if (s.used) {
-        s.used = false;
-        stats_.incomplete.fetch_add(1, std::memory_order_relaxed);
-      }
-    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
-      if (sink) sink->close();
-  }
+  const bool first = !closed_;
+  closed_ = true;
+  if (first)
+    for (std::uint64_t i = tail_; i < head_; ++i)
+      if (slots_[i % slots].used) give_up(slots_[i % slots]);
   unlock();
+  if (!first) return;
+  // Write what is ready, then close the sinks (waiting for a writer on another thread).
+  while (writing_.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
+  writing_.clear(std::memory_order_release);
+  drain();
+  while (writing_.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
+  for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
+    if (sink) sink->close();
+  sinks_closed_ = true;
+  writing_.clear(std::memory_order_release);
 }
 
 }  // namespace beamsense

@@ -273,6 +273,13 @@ void Service::make_rotor() {
                                    "per blade of the rotor",
                                    n, b->spec().config, own->blades));
   }
+  // Replay files run in lockstep, streams as they come: mixed, a file would run ahead of the
+  // streams by more than the assembler holds, and every frame would be given up.
+  for (const auto& b : blades_)
+    if (b->replay_input() != first.replay_input())
+      throw InputError(fmt::format("serve --rotor: blade '{}' reads {} and blade '{}' {}; expected every blade of the "
+                                   "rotor from replay: files or every blade from streams",
+                                   first.name(), first.spec().input, b->name(), b->spec().input));
   MultibladeOptions mo;
   mo.blades = n;
   mo.blade_length = first.model().beam.length;
@@ -476,6 +483,7 @@ std::string Service::stats_json() const {
                     {"late", get(r.late)},
                     {"bad_azimuth", get(r.bad_azimuth)},
                     {"azimuth_mismatch", get(r.azimuth_mismatch)},
+                    {"restarts", get(r.restarts)},
                     {"output_errors", get(r.output.output_errors)},
                     {"output_skipped", get(r.output.output_skipped)},
                     {"latency_us",

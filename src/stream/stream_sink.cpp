@@ -145,7 +145,7 @@ class LogSink final : public Sink {
     if (::stat(path.c_str(), &st) == 0 && st.st_size > 0) rotate_files(path_, rotated_);  // keep what exists
     open();
     if (fd_ < 0)
-      throw InputError(fmt::format("--log '{}': cannot create the file: {}", quoted_excerpt(path), std::strerror(errno)));
+      throw InputError(fmt::format("{} '{}': cannot create the file: {}", o.option, quoted_excerpt(path), std::strerror(errno)));
     writer_ = std::thread([this] { write_loop(); });
   }
   ~LogSink() override { close(); }

@@ -488,11 +488,14 @@ TEST(LiveView, ARotorGetsItsMetaAndRotorEventsWithoutAllocating) {
   const long before = t_allocations;
   for (int i = 0; i < 5000; ++i) view.publish_rotor(i * 1e-4, 0.1 * i, tips, 0.01, std::nan(""), -0.02);
   EXPECT_EQ(t_allocations - before, 0);
-  std::optional<Event> e;
-  for (int i = 0; i < 10 && (!e || e->type != "rotor"); ++i) e = stream.next();
-  ASSERT_TRUE(e && e->type == "rotor");
-  const json r = json::parse(e->data);
-  EXPECT_EQ(r["seq"], 5000);  // the latest
+  // The sampler may have caught the loop half way: read rotor events until the latest.
+  json r;
+  for (int i = 0; i < 20 && !(r.contains("seq") && r["seq"] == 5000); ++i) {
+    const std::optional<Event> e = stream.next();
+    ASSERT_TRUE(e) << "no rotor event with seq 5000";
+    if (e->type == "rotor") r = json::parse(e->data);
+  }
+  ASSERT_EQ(r["seq"], 5000);  // the latest
   EXPECT_EQ(r["azimuth"].get<double>(), 0.1 * 4999);
   EXPECT_EQ(r["tip_w"], json::array({0.125, -0.0625}));
   EXPECT_EQ(r["coning"].get<double>(), 0.01);

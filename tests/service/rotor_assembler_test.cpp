@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -211,7 +212,7 @@ TEST(RotorAssembler, EachRevolutionGivesEveryBladesTipHarmonics) {
   }
 }
 
-TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnlyAndALateOneIsCounted) {
+TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnly) {
   TempDir dir;
   RotorServiceSpec spec;
   spec.tpp = (dir.path / "tpp.csv").string();
@@ -224,19 +225,16 @@ TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnlyAndALateOneIsCounted) {
   for (int k = 0; k < kBlades; ++k) submit(k, 3.0);
   EXPECT_EQ(rotor.stats().frames.load(), 2u);
   EXPECT_EQ(rotor.stats().incomplete.load(), 1u);  // t = 2, given up when t = 3 completed
-  submit(2, 2.0);                                   // too late: t = 2 is gone
-  EXPECT_EQ(rotor.stats().late.load(), 1u);
   // Blades out of step: blade 1 runs ahead by a few frames, the rest catch up.
   for (int f = 4; f < 10; ++f) submit(0, f);
   for (int f = 4; f < 10; ++f)
     for (int k = 1; k < kBlades; ++k) submit(k, f);
   EXPECT_EQ(rotor.stats().frames.load(), 8u);
   EXPECT_EQ(rotor.stats().incomplete.load(), 1u);
-  // Azimuths that disagree at one time are counted; blade 1's is the one used.
-  rotor.submit(1, 10.0, 5.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().late.load(), 0u);
+  // Azimuths that disagree at one time are counted once for that time; blade 1's is used.
   rotor.submit(0, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
-  rotor.submit(2, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
-  rotor.submit(3, 10.0, 1.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  for (int k = 1; k < kBlades; ++k) rotor.submit(k, 10.0, 5.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
   EXPECT_EQ(rotor.stats().azimuth_mismatch.load(), 1u);
   // A non-finite azimuth is left out (that time then never completes).
   rotor.submit(0, 11.0, NAN, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
@@ -249,6 +247,17 @@ TEST(RotorAssembler, AMissingBladeGivesUpThatTimeOnlyAndALateOneIsCounted) {
   for (const auto& r : tpp.rows) times.push_back(r[0]);
   EXPECT_EQ(times, (std::vector<double>{1, 3, 4, 5, 6, 7, 8, 9, 10}));
   EXPECT_DOUBLE_EQ(tpp.rows.back()[1], 1.0);  // blade 1's azimuth
+  // A file that cannot be created is named with the option that named it.
+  RotorServiceSpec bad;
+  bad.tpp = "/nonexistent-dir/tpp.csv";
+  try {
+    RotorAssembler r(rotor_options(), kPoints, bad, stream::LogOptions{});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--rotor-tpp '/nonexistent-dir/tpp.csv': cannot create the file"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(RotorAssembler, MoreBladesAheadThanSlotsGivesUpTheOldestTimes) {
@@ -257,10 +266,67 @@ TEST(RotorAssembler, MoreBladesAheadThanSlotsGivesUpTheOldestTimes) {
   const int ahead = static_cast<int>(RotorAssembler::slots) + 10;
   for (int f = 0; f < ahead; ++f) rotor.submit(0, f, 0.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
   EXPECT_EQ(rotor.stats().incomplete.load(), 10u);
+  // The other blades deliver times 0..9 after they were given up: late, and no new slot is
+  // opened for them (which would push out the times still held).
+  for (int f = 0; f < 10; ++f)
+    for (int k = 1; k < kBlades; ++k) rotor.submit(k, f, 0.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  EXPECT_EQ(rotor.stats().late.load(), 30u);
+  EXPECT_EQ(rotor.stats().incomplete.load(), 10u);
   // Times 10.. are still held: the other blades complete them.
   for (int f = 10; f < ahead; ++f)
     for (int k = 1; k < kBlades; ++k) rotor.submit(k, f, 0.0, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
   EXPECT_EQ(rotor.stats().frames.load(), RotorAssembler::slots);
+  EXPECT_EQ(rotor.stats().incomplete.load(), 10u);
+}
+
+TEST(RotorAssembler, TimesThatGoBackStartANewRun) {
+  // Inputs that reconnect (serve --keep-running) start their times again: the second run is
+  // assembled like the first, not refused as late.
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.tpp = (dir.path / "tpp.csv").string();
+  RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+  const Shapes s = blade_shape(0, 0.0);
+  for (int run = 0; run < 2; ++run)
+    for (int f = 0; f < 100; ++f)
+      for (int k = 0; k < kBlades; ++k)
+        rotor.submit(k, 0.01 * f, 0.1 * f, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+  rotor.close();
+  EXPECT_EQ(rotor.stats().frames.load(), 200u);
+  EXPECT_EQ(rotor.stats().restarts.load(), 1u);
+  EXPECT_EQ(rotor.stats().late.load(), 0u);
+  EXPECT_EQ(rotor.stats().incomplete.load(), 0u);
+  EXPECT_EQ(read_table(dir.path / "tpp.csv").rows.size(), 200u);
+}
+
+TEST(RotorAssembler, FourThreadsSubmittingTogetherGetEveryFrameWrittenInOrder) {
+  // One thread per blade, as serve runs them: whichever completes a frame writes the ready
+  // frames, the others never wait for it; the log must still come out whole and in order.
+  TempDir dir;
+  RotorServiceSpec spec;
+  spec.tpp = (dir.path / "tpp.csv").string();
+  spec.log = (dir.path / "mbc.csv").string();
+  RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+  const int frames = 20000;
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kBlades; ++k)
+    threads.emplace_back([&, k] {
+      const Shapes s = blade_shape(k, 0.3);
+      for (int f = 0; f < frames; ++f) {
+        // Stay within a few hundred frames of the others (a real acquisition is in step).
+        while (static_cast<int>(rotor.stats().frames.load()) < f - 300) std::this_thread::yield();
+        rotor.submit(k, 1e-4 * f, 0.3, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+      }
+    });
+  for (auto& t : threads) t.join();
+  rotor.close();
+  EXPECT_EQ(rotor.stats().frames.load(), static_cast<std::uint64_t>(frames));
+  EXPECT_EQ(rotor.stats().incomplete.load(), 0u);
+  EXPECT_EQ(rotor.stats().output.output_skipped.load(), 0u);
+  const Table tpp = read_table(dir.path / "tpp.csv");
+  ASSERT_EQ(tpp.rows.size(), static_cast<std::size_t>(frames));
+  for (int f = 0; f < frames; ++f) ASSERT_EQ(tpp.rows[static_cast<std::size_t>(f)][0], 1e-4 * f) << f;
+  EXPECT_EQ(read_table(dir.path / "mbc.csv").rows.size(), static_cast<std::size_t>(frames) * kPoints.size());
 }
 
 TEST(RotorAssembler, SubmitAllocatesNothing) {

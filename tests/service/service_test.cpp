@@ -726,6 +726,12 @@ TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
     }
   }
   EXPECT_FALSE(std::getline(mbc, line));
+  // Byte for byte what the offline `beamsense multiblade` makes of the blades' logs.
+  std::vector<std::string> offline = {"multiblade", "--azimuth", c.azimuth.string(), "--shapes", "", "--out",
+                                      (c.dir.path / "offline.csv").string()};
+  for (int k = 0; k < 4; ++k) offline[4] += (k ? "," : "") + (c.dir.path / fmt::format("b{}.log", k + 1)).string();
+  ASSERT_EQ(run(offline, c.dir.path, "multiblade"), 0);
+  EXPECT_EQ(read_text(c.dir.path / "mbc.csv"), read_text(c.dir.path / "offline.csv"));
   // A 1/rev sine load: the tip flap is all in w_1s (the rest is the 2nd-order kinematics).
   EXPECT_GT(max_w, 0.03);
   EXPECT_LT(max_other_w, 1e-3 * max_w);
@@ -862,6 +868,19 @@ TEST(ServeRotor, BadRotorInputIsReportedWithTheFileAndField) {
   EXPECT_EQ(q.wait(), 2);
   EXPECT_NE(q.err().find("other.yaml"), std::string::npos) << q.err();
   EXPECT_NE(q.err().find("expected one blade length"), std::string::npos) << q.err();
+
+  // Replay files and streams in one rotor.
+  args = {"serve", "--rotor", "--connect-timeout", "1"};
+  for (int k = 0; k < 4; ++k) {
+    args.push_back("--blade");
+    args.push_back(k == 2 ? fmt::format("config={},input=udp://127.0.0.1:{},name=b3", kExample, free_port(SOCK_DGRAM))
+                          : fmt::format("config={},input=replay:{},name=b{}", kExample, c.blades[k].string(), k + 1));
+  }
+  Process m(args, c.dir.path, "m");
+  EXPECT_EQ(m.wait(), 2);
+  EXPECT_NE(m.err().find("expected every blade of the rotor from replay: files or every blade from streams"),
+            std::string::npos)
+      << m.err();
 
   // Rotor outputs without --rotor.
   Process r({"serve", "-c", kExample, "--input", "replay:" + c.blades[0].string(), "--rotor-log", "x.csv"}, c.dir.path, "r");

@@ -9,10 +9,13 @@
 /// (rotor/multiblade.hpp) and writes them to its own sinks and the live view.
 ///
 /// Real time: `submit` is called by the blade threads (or the event loop); it never allocates
-/// and never throws. A short spin lock guards the slots (one frame of N blades is assembled
-/// per lock; the transform of 3 P quantities by N blades is a few hundred flops).
+/// and never throws. A short spin lock guards the slots (held for one blade's copy). A
+/// complete frame is copied to a queue of ready frames, which the thread that finds no other
+/// writer at work writes out (transform, sinks, live view) outside the lock, in time order: a
+/// stalled sink holds up that one thread, never the others' lock.
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,12 +50,17 @@ struct RotorServiceSpec {
 struct RotorStats {
   std::atomic<std::uint64_t> frames{0};      ///< rotor frames written (every blade's shape at one time)
   std::atomic<std::uint64_t> incomplete{0};  ///< sample times given up with some blade missing
-  std::atomic<std::uint64_t> late{0};        ///< blade shapes that came after their time was given up
-  std::atomic<std::uint64_t> bad_azimuth{0}; ///< blade shapes with a non-finite azimuth (left out)
+  std::atomic<std::uint64_t> late{0};        ///< blade shapes that came after their time was written or given up
+  std::atomic<std::uint64_t> bad_azimuth{0}; ///< blade shapes with a non-finite azimuth or time (left out)
   /// Sample times whose blades' azimuths differ by more than 1e-9 rad (blade 1's is used).
   std::atomic<std::uint64_t> azimuth_mismatch{0};
-  stream::StreamStats output;  ///< the rotor sinks' errors and latency (receipt of the last
-                               ///< blade's record -> rotor sinks written)
+  /// A blade's times went back (a new run: a reconnected input whose times restart); what was
+  /// open is given up and assembly starts again.
+  std::atomic<std::uint64_t> restarts{0};
+  /// The rotor sinks' errors and latency (receipt of the last blade's record -> rotor sinks
+  /// written); output_skipped also counts complete frames dropped because the thread writing
+  /// the rotor outputs was stalled (RotorAssembler::ready_frames behind).
+  stream::StreamStats output;
 };
 
 /// The latest rotor frame as the live view draws it.
@@ -100,6 +108,8 @@ class RotorAssembler {
   /// Sample times being assembled at once: a blade may run this many frames ahead of the
   /// slowest one (0.5 s at 2 kHz) before the oldest time is given up. Memory: slots x 3 P N doubles.
   static constexpr std::uint64_t slots = 1024;
+  /// Complete frames waiting for the writer: beyond, frames are dropped (output_skipped).
+  static constexpr std::uint64_t ready_frames = 256;
 
  private:
   struct Slot {
@@ -108,10 +118,13 @@ class RotorAssembler {
     std::uint64_t present = 0;  ///< bit k: blade k's shape is in
     int count = 0;
     bool used = false;
+    bool mismatch = false;      ///< azimuth_mismatch counted for this time
     stream::Clock::time_point received{};
     Eigen::MatrixXd shapes;  ///< (3 P x N): rows q P + j, q = v, w, phi, j = point
   };
   void emit(Slot& slot) noexcept;
+  void drain() noexcept;
+  void give_up(Slot& slot) noexcept;
   void lock() noexcept;
   void unlock() noexcept { lock_.clear(std::memory_order_release); }
 
@@ -127,8 +140,14 @@ class RotorAssembler {
   /// psi_1, beta_0, beta_1c, beta_1s (the TPP log's row), then the coordinates in the
   /// multiblade CSV's column order, each over the points (the output stream's record).
   std::vector<double> record_;
-  double last_emitted_ = 0.0;
-  bool emitted_any_ = false;
+  double last_emitted_ = -std::numeric_limits<double>::infinity(), given_up_ = -std::numeric_limits<double>::infinity();
+  bool have_horizon_ = false;   ///< last_emitted_ / given_up_ hold for this run
+  std::vector<double> blade_last_;  ///< each blade's last time (a restart when it goes back)
+  std::vector<char> blade_seen_;
+  std::vector<Slot> ready_;     ///< complete frames for the writer: a ring
+  std::uint64_t ready_head_ = 0, ready_tail_ = 0;
+  std::atomic_flag writing_ = ATOMIC_FLAG_INIT;  ///< held by the thread writing the rotor outputs
+  bool sinks_closed_ = false;
   std::unique_ptr<stream::Sink> log_, output_, tpp_sink_;  ///< multiblade log, output stream, TPP log
   std::unique_ptr<RevolutionHarmonics> harmonics_;         ///< with RotorServiceSpec::harmonics
   std::unique_ptr<stream::Sink> harmonics_sink_;

@@ -237,6 +237,7 @@ struct LogOptions {
   /// OutFrame::record (OutFrame::points rows per frame; with_u/with_truth/with_excluded unused).
   std::vector<std::string> columns;
   bool xi_column = true;            ///< columns log: write the xi column (OutFrame::xi)
+  std::string option = "--log";     ///< the option that named the file, for its error message
 };
 
 /// The shape-CSV log (docs/file-formats.md row format, shortest round-trip numbers):
