@@ -68,9 +68,8 @@
   }
 
   // ---- canvas plot --------------------------------------------------------------
-  // spec: { title, xlabel, symbol, unit, x: {lo, hi}, y: {lo, hi, step}, series: [{ xs, ys, colour,
-  //         dashed, width, markers: [{ x, y, colour, tip }] }] }
-  function drawPlot(canvas, spec) {
+  // Sizes the canvas to its CSS box at the device pixel ratio and clears it.
+  function clearCanvas(canvas) {
     const dpr = window.devicePixelRatio || 1;
     const w = canvas.clientWidth, h = canvas.clientHeight;
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
@@ -80,6 +79,13 @@
     const ctx = canvas.getContext('2d');
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     ctx.clearRect(0, 0, w, h);
+    return { ctx, w, h };
+  }
+
+  // spec: { title, xlabel, symbol, unit, x: {lo, hi}, y: {lo, hi, step}, series: [{ xs, ys, colour,
+  //         dashed, width, markers: [{ x, y, colour, tip }] }] }
+  function drawPlot(canvas, spec) {
+    const { ctx, w, h } = clearCanvas(canvas);
     const left = 62, right = 12, top = 24, bottom = 42;
     const pw = w - left - right, ph = h - top - bottom;
     if (pw < 20 || ph < 20) return 0;
@@ -270,15 +276,7 @@
   const DEG = 180 / Math.PI;
 
   function drawDisc(canvas, r) {
-    const dpr = window.devicePixelRatio || 1;
-    const w = canvas.clientWidth, h = canvas.clientHeight;
-    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
-      canvas.width = Math.round(w * dpr);
-      canvas.height = Math.round(h * dpr);
-    }
-    const ctx = canvas.getContext('2d');
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.clearRect(0, 0, w, h);
+    const { ctx, w, h } = clearCanvas(canvas);
     const f = r.latest;
     const n = r.meta.blades;
     const R = r.meta.hub_radius + r.meta.blade_length;

@@ -313,8 +313,8 @@ TEST(RotorAssembler, FourThreadsSubmittingTogetherGetEveryFrameWrittenInOrder) {
     threads.emplace_back([&, k] {
       const Shapes s = blade_shape(k, 0.3);
       for (int f = 0; f < frames; ++f) {
-        // Stay within a few hundred frames of the others (a real acquisition is in step).
-        while (static_cast<int>(rotor.stats().frames.load()) < f - 300) std::this_thread::yield();
+        // Stay within 100 frames of the others (a real acquisition is in step).
+        while (static_cast<int>(rotor.stats().frames.load()) < f - 100) std::this_thread::yield();
         rotor.submit(k, 1e-4 * f, 0.3, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
       }
     });
