@@ -78,6 +78,9 @@ if step "configure build-test (Release, BEAMSENSE_RUNTIME_NO_MALLOC=ON)" \
   # Fails on a false-alarm rate of 1 per 1e5 frames or more (docs/faults.md has the 1e6 run).
   step "monitor_bench (short run)" build-test/bin/monitor_bench \
     --benchmark_min_time=0.01 --false_alarm_frames=100000
+  # serve --rotor, 4 blades at 2 kHz for 5 s: fails on a dropped frame, a rotor frame given up
+  # or a rotor output that is not the Coleman sums of the blades' outputs (docs/realtime.md).
+  step "service_bench --rotor (short run)" build-test/bin/service_bench --seconds 5 --rate 2000 --rotor
   # serve with 4 blades at 10 kHz for 60 s while inputs reconnect, garbage arrives and the logs
   # rotate, then kill -9 (docs/realtime.md, "Soak"; the long run is scripts/soak.sh --seconds 3600)
   step "soak (60 s)" scripts/soak.sh --seconds 60 --bin build-test/bin

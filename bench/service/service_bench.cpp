@@ -391,7 +391,8 @@ int main(int argc, char** argv) {
     }
     fmt::print("rotor output against the Coleman sums of the blades' output tip w, {} frames: max |difference| {:.3g} m "
                "(tip w up to {:.3g} m)\n", checked, worst, scale);
-    if (!(worst <= 1e-12 * std::max(scale, 1e-300))) rotor_lost += 1;  // a wrong rotor output fails the run
+    // A wrong rotor output, or none to check, fails the run.
+    if (checked == 0 || !(worst <= 1e-12 * std::max(scale, 1e-300))) rotor_lost += 1;
   }
   fmt::print("serve CPU: {:.2f} s user+system in {:.1f} s wall = {:.1f} % of one core ({:.2f} us per frame)\n", cpu,
              wall, 100.0 * cpu / wall, 1e6 * cpu / (blades * seconds * rate));
