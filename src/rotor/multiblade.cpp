@@ -258,8 +258,19 @@ bool RevolutionHarmonics::add(double psi1, const Eigen::Ref<const Eigen::MatrixX
   const bool first = !have_previous_;
   have_previous_ = true;
   bool closed = false;
-  if (first || !(step > 0)) {
-    started_ = false;  // the first sample, or a step back: wait for the next turn
+  if (first) {
+    // A first sample exactly on a turn starts that revolution; otherwise wait for the next.
+    started_ = std::fmod(psi_, two_pi) == 0.0;
+    if (started_) {
+      open_revolution_ = static_cast<std::int64_t>(std::floor(psi_ / two_pi));
+      sums_.setZero();
+      weight_ = 0.0;
+      samples_ = 1;
+    }
+  } else if (step < 0) {
+    started_ = false;  // a step back: wait for the next turn
+  } else if (step == 0) {
+    if (started_) ++samples_;  // a repeated azimuth (an encoder that holds): a zero-width step
   } else if (std::floor(psi_ / two_pi) != std::floor(before / two_pi)) {
     // psi_1 passed the turn B: split this step there (the integrands interpolated linearly),
     // close the open revolution at B and start the next one.

@@ -209,27 +209,36 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     while (tail_ < head_ && !slots_[tail_ % slots].used) ++tail_;
   }
   unlock();
-  if (ready) drain();
+  if (ready) drain(nullptr);
 }
 
-void RotorAssembler::drain() noexcept {
-  // Whoever holds writing_ writes every ready frame in order; the others leave theirs to it.
-  // After letting go it looks again, so that a frame queued meanwhile is not left behind.
+void RotorAssembler::write_ready() noexcept {
+  for (;;) {
+    lock();
+    if (ready_tail_ == ready_head_) {
+      unlock();
+      return;
+    }
+    Slot& r = ready_[ready_tail_ % ready_frames];
+    unlock();
+    emit(r);  // r is not reused before ready_tail_ moves past it
+    lock();
+    ++ready_tail_;
+    unlock();
+  }
+}
+
+void RotorAssembler::drain(const Clock::time_point* tick_at) noexcept {
+  // Whoever holds writing_ writes every ready frame in order (and, from tick, ticks the
+  // sinks); the others leave theirs to it. After letting go it looks again, so that a frame
+  // queued while it held the flag is never left behind.
   for (;;) {
     if (writing_.test_and_set(std::memory_order_acquire)) return;
-    for (;;) {
-      lock();
-      if (ready_tail_ == ready_head_) {
-        unlock();
-        break;
-      }
-      Slot& r = ready_[ready_tail_ % ready_frames];
-      unlock();
-      emit(r);  // r is not reused before ready_tail_ moves past it
-      lock();
-      ++ready_tail_;
-      unlock();
-    }
+    write_ready();
+    if (tick_at && !sinks_closed_)
+      for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
+        if (sink) sink->tick(*tick_at);
+    tick_at = nullptr;
     writing_.clear(std::memory_order_release);
     lock();
     const bool more = ready_tail_ != ready_head_;
@@ -320,11 +329,7 @@ void RotorAssembler::emit(Slot& slot) noexcept {
 }
 
 void RotorAssembler::tick(Clock::time_point now) noexcept {
-  if (writing_.test_and_set(std::memory_order_acquire)) return;  // a frame is being written: it ticks itself
-  if (!sinks_closed_)
-    for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
-      if (sink) sink->tick(now);
-  writing_.clear(std::memory_order_release);
+  drain(&now);  // busy: the writer at work ticks them soon
 }
 
 void RotorAssembler::close() noexcept {
@@ -336,11 +341,10 @@ void RotorAssembler::close() noexcept {
       if (slots_[i % slots].used) give_up(slots_[i % slots]);
   unlock();
   if (!first) return;
-  // Write what is ready, then close the sinks (waiting for a writer on another thread).
+  // Wait for a writer on another thread, then, holding the flag throughout, write what is
+  // ready (nothing more can be queued: closed_) and close the sinks.
   while (writing_.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
-  writing_.clear(std::memory_order_release);
-  drain();
-  while (writing_.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
+  write_ready();
   for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
     if (sink) sink->close();
   sinks_closed_ = true;

@@ -329,6 +329,27 @@ TEST(RevolutionHarmonics, EquallySpacedSamplesGiveTheKnownHarmonicsOfEachRevolut
   EXPECT_EQ(closed, (std::vector<std::int64_t>{1, 2}));
 }
 
+TEST(RevolutionHarmonics, ARepeatedAzimuthAndAStartOnATurnKeepTheRevolution) {
+  // psi_1 from 0 exactly (the first revolution is complete), every sample given twice (an
+  // encoder that holds its value): the revolutions still close, with the same harmonics.
+  const int M = 24;
+  RevolutionHarmonics h(1, 1, 2);
+  Eigen::MatrixXd values(1, 1);
+  std::vector<std::int64_t> closed;
+  for (int i = 0; i <= 2 * M; ++i)
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      const double psi1 = 2 * std::numbers::pi * i / M;
+      values(0, 0) = known(psi1, 0);
+      if (h.add(psi1, values)) {
+        closed.push_back(h.revolution());
+        EXPECT_NEAR(h.mean(0, 0), 0.5, 1e-13);
+        EXPECT_NEAR(h.sine(0, 0, 1), 0.3, 1e-13);
+        EXPECT_EQ(h.samples(), 2 * M);
+      }
+    }
+  EXPECT_EQ(closed, (std::vector<std::int64_t>{0, 1}));
+}
+
 TEST(RevolutionHarmonics, EqualsTheLeastSquaresFitOverTheSameRevolution) {
   // Irregular spacing: the running sum is a quadrature, the offline fit a least squares; with
   // many samples per revolution both approach the true harmonics, and each other.

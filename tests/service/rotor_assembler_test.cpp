@@ -5,6 +5,8 @@
 // blades that arrive late, out of step or not at all.
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -327,6 +329,42 @@ TEST(RotorAssembler, FourThreadsSubmittingTogetherGetEveryFrameWrittenInOrder) {
   ASSERT_EQ(tpp.rows.size(), static_cast<std::size_t>(frames));
   for (int f = 0; f < frames; ++f) ASSERT_EQ(tpp.rows[static_cast<std::size_t>(f)][0], 1e-4 * f) << f;
   EXPECT_EQ(read_table(dir.path / "mbc.csv").rows.size(), static_cast<std::size_t>(frames) * kPoints.size());
+}
+
+TEST(RotorAssembler, ATickOnAnotherThreadNeverStrandsAFrame) {
+  // serve ticks the rotor between records (Blade::step on an idle read): a tick that holds
+  // the writer's flag when a frame completes must write that frame too, not leave it queued
+  // until the next one.
+  RotorServiceSpec spec;
+  TempDir dir;
+  spec.tpp = (dir.path / "tpp.csv").string();
+  RotorAssembler rotor(rotor_options(), kPoints, spec, stream::LogOptions{});
+  const int frames = 20000;
+  std::atomic<bool> stop{false};
+  std::thread ticker([&] {
+    while (!stop) rotor.tick(Clock::now());
+  });
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kBlades; ++k)
+    threads.emplace_back([&, k] {
+      const Shapes s = blade_shape(k, 0.3);
+      for (int f = 0; f < frames; ++f) {
+        // In step, but never waiting more than 2 s: a stranded frame must fail the test, not hang it.
+        const auto give_up = Clock::now() + std::chrono::seconds(2);
+        while (static_cast<int>(rotor.stats().frames.load()) < f - 100 && Clock::now() < give_up)
+          std::this_thread::yield();
+        rotor.submit(k, 1e-4 * f, 0.3, s.v.data(), s.w.data(), s.phi.data(), Clock::now());
+      }
+    });
+  for (auto& t : threads) t.join();
+  // Every frame is written without close(): within a second at most.
+  const auto until = Clock::now() + std::chrono::seconds(1);
+  while (rotor.stats().frames.load() < static_cast<std::uint64_t>(frames) && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  stop = true;
+  ticker.join();
+  EXPECT_EQ(rotor.stats().frames.load(), static_cast<std::uint64_t>(frames)) << "frames left in the ready queue";
+  rotor.close();
 }
 
 TEST(RotorAssembler, SubmitAllocatesNothing) {

@@ -666,7 +666,7 @@ std::vector<std::vector<std::array<double, 3>>> frames_of(const fs::path& log, i
 }
 
 TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
-  RotorCase c(-1, -1, 226);  // 2.25 revolutions: the one from psi = 2 pi to 4 pi is complete
+  RotorCase c(-1, -1, 226);  // 2.25 revolutions from psi = 0: two are complete
   std::vector<std::string> args = {"serve", "--rotor", "--rotor-log", (c.dir.path / "mbc.csv").string(), "--rotor-tpp",
                                    (c.dir.path / "tpp.csv").string(), "--rotor-harmonics",
                                    (c.dir.path / "harmonics.csv").string(), "--harmonics", "2",
@@ -755,17 +755,19 @@ TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
     EXPECT_NEAR(tpp.values(f, 2), b1c, 1e-14);
     EXPECT_NEAR(tpp.values(f, 3), b1s, 1e-14);
   }
-  // Per-rev harmonics of revolution 1 (frames 100..199, 100 equally spaced samples): the DFT
-  // of each blade's tip w, evaluated here at the blade's own azimuth.
+  // Per-rev harmonics of revolutions 0 and 1 (frames 0..99 and 100..199, 100 equally spaced
+  // samples each; psi_1 starts on a turn): the DFT of each blade's tip w, evaluated here at
+  // the blade's own azimuth.
   const StrainCsv h = read_strain_csv((c.dir.path / "harmonics.csv").string(),
                                       {"revolution", "blade", "samples", "w_mean", "w_1c", "w_1s", "w_2c", "w_2s"});
-  ASSERT_EQ(h.time.size(), 4u);
-  for (int k = 0; k < 4; ++k) {
-    EXPECT_EQ(h.values(k, 0), 1.0);
-    EXPECT_EQ(h.values(k, 1), k + 1.0);
-    EXPECT_EQ(h.values(k, 2), 100.0);
+  ASSERT_EQ(h.time.size(), 8u);
+  for (int row = 0; row < 8; ++row) {
+    const int rev = row / 4, k = row % 4;
+    EXPECT_EQ(h.values(row, 0), rev);
+    EXPECT_EQ(h.values(row, 1), k + 1.0);
+    EXPECT_EQ(h.values(row, 2), 100.0);
     double mean = 0, a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
-    for (int f = 100; f < 200; ++f) {
+    for (int f = 100 * rev; f < 100 * rev + 100; ++f) {
       const double x = blades[k][static_cast<std::size_t>(f)][P - 1][1];
       const double psi = az.values(f, 0) + 2 * std::numbers::pi * k / 4;
       mean += x / 100;
@@ -774,11 +776,11 @@ TEST(ServeRotor, FourReplayBladesGiveTheColemanCoordinatesOfTheirOwnShapes) {
         b[n] += 2 * x * std::sin(n * psi) / 100;
       }
     }
-    EXPECT_NEAR(h.values(k, 3), mean, 1e-12);
-    EXPECT_NEAR(h.values(k, 4), a[1], 1e-12);
-    EXPECT_NEAR(h.values(k, 5), b[1], 1e-12);
-    EXPECT_NEAR(h.values(k, 6), a[2], 1e-12);
-    EXPECT_NEAR(h.values(k, 7), b[2], 1e-12);
+    EXPECT_NEAR(h.values(row, 3), mean, 1e-12);
+    EXPECT_NEAR(h.values(row, 4), a[1], 1e-12);
+    EXPECT_NEAR(h.values(row, 5), b[1], 1e-12);
+    EXPECT_NEAR(h.values(row, 6), a[2], 1e-12);
+    EXPECT_NEAR(h.values(row, 7), b[2], 1e-12);
   }
   EXPECT_GT(std::abs(h.values(0, 5)), 0.03);  // the 1/rev flap
 }

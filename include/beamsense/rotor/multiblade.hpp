@@ -146,8 +146,9 @@ HarmonicAnalysis per_rev_harmonics(const Eigen::VectorXd& psi, const Eigen::Vect
 /// Fed with blade 1's azimuth psi_1 and the N blades' quantities of each frame, it integrates
 /// for blade k at psi_k = psi_1 + 2 pi k / N the products q, q cos(n psi_k), q sin(n psi_k) by
 /// the trapezoidal rule in psi_1 over each revolution, from one multiple of 2 pi to the next
-/// (the step across a turn is split there, the integrands interpolated linearly; the first,
-/// partial revolution is skipped):
+/// (the step across a turn is split there, the integrands interpolated linearly; a first,
+/// partial revolution is skipped, a first sample exactly on a turn starts a complete one, a
+/// repeated azimuth is a zero-width step, a step back waits for the next turn):
 ///   mean = S_0 / W,  a_n = 2 S_cn / W,  b_n = 2 S_sn / W,  W = 2 pi (the steps' sum).
 /// For equally spaced samples, M per revolution with M > 2K, this is the DFT over the
 /// revolution (exact for harmonics up to K); for uneven spacing the error is second order in

@@ -123,7 +123,8 @@ class RotorAssembler {
     Eigen::MatrixXd shapes;  ///< (3 P x N): rows q P + j, q = v, w, phi, j = point
   };
   void emit(Slot& slot) noexcept;
-  void drain() noexcept;
+  void drain(const stream::Clock::time_point* tick_at) noexcept;
+  void write_ready() noexcept;
   void give_up(Slot& slot) noexcept;
   void lock() noexcept;
   void unlock() noexcept { lock_.clear(std::memory_order_release); }
