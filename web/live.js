@@ -191,22 +191,27 @@
     if (i >= meta.stations && Math.abs(meta.points[i] - meta.length) <= 1e-9 * Math.max(1, meta.length)) return TIP_COLOUR;
     return PALETTE[i % PALETTE.length];
   }
+  // A panel: <section class=cls id=id><h2>title<span class=info>info</span></h2><div class=plots>
+  function panel(cls, id, title, infoText) {
+    const section = document.createElement('section');
+    section.className = cls;
+    section.id = id;
+    const h2 = document.createElement('h2');
+    h2.textContent = title;
+    const info = document.createElement('span');
+    info.className = 'info';
+    info.textContent = infoText;
+    h2.appendChild(info);
+    section.appendChild(h2);
+    const grid = document.createElement('div');
+    grid.className = 'plots';
+    return { section, info, grid };
+  }
   function buildBlades(meta) {
     const main = el('blades');
     main.textContent = '';
     blades = meta.blades.map((m, b) => {
-      const section = document.createElement('section');
-      section.className = 'blade';
-      section.id = `blade-${b}`;
-      const h2 = document.createElement('h2');
-      h2.textContent = m.name;
-      const info = document.createElement('span');
-      info.className = 'info';
-      info.textContent = 'no frame yet';
-      h2.appendChild(info);
-      section.appendChild(h2);
-      const grid = document.createElement('div');
-      grid.className = 'plots';
+      const { section, info, grid } = panel('blade', `blade-${b}`, m.name, 'no frame yet');
       const canvases = { span: {}, history: {} };
       for (const kind of ['span', 'history']) {
         for (const q of QUANTITIES) {
@@ -236,18 +241,7 @@
   // the advancing side (right). Each blade is drawn at its azimuth psi_k = psi_1 + 2 pi k / N,
   // its tip dot coloured by the sign of its tip flap w (red up, blue down), its size by |w|.
   function buildRotor(meta, bladeMetas) {
-    const section = document.createElement('section');
-    section.className = 'blade rotor';
-    section.id = 'rotor';
-    const h2 = document.createElement('h2');
-    h2.textContent = `rotor (${meta.blades} blades)`;
-    const info = document.createElement('span');
-    info.className = 'info';
-    info.textContent = 'no rotor frame yet';
-    h2.appendChild(info);
-    section.appendChild(h2);
-    const grid = document.createElement('div');
-    grid.className = 'plots';
+    const { section, info, grid } = panel('blade rotor', 'rotor', `rotor (${meta.blades} blades)`, 'no rotor frame yet');
     const canvas = (cls) => { const c = document.createElement('canvas'); c.className = `plot ${cls}`; c.dataset.series = '0'; c.dataset.draws = '0'; grid.appendChild(c); return c; };
     const disc = canvas('disc'), plane = canvas('tpp'), tips = canvas('tips');
     section.appendChild(grid);

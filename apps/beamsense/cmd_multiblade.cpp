@@ -16,6 +16,7 @@
 #include "beamsense/io/csv.hpp"
 #include "beamsense/rotor/multiblade.hpp"
 #include "common.hpp"
+#include "rotor_common.hpp"
 
 namespace beamsense::cli {
 namespace {
@@ -120,36 +121,6 @@ void check_same_rows(const std::string& path, const ShapeCsv& csv, const std::st
                    path, static_cast<int>(file_row(std::min(rows, own))));
 }
 
-/// Blade 1's azimuth per frame, unwrapped (a step of more than pi backwards is a wrap).
-Eigen::VectorXd read_azimuth(const std::string& path, const std::vector<double>& times, const std::string& shapes) {
-  StrainCsvReader reader(path, {"azimuth"});
-  for (const std::string& w : reader.warnings()) warn(w);
-  Eigen::VectorXd psi(static_cast<Eigen::Index>(times.size()));
-  Eigen::VectorXd value(1);
-  double t = 0.0, offset = 0.0, previous = 0.0;
-  std::size_t f = 0;
-  while (reader.next(t, value)) {
-    if (f >= times.size())
-      throw CsvError(fmt::format("{}:{}: more rows than the {} frames of {}; expected one row per frame", path,
-                                 reader.row(), times.size(), shapes),
-                     path, static_cast<int>(reader.row()));
-    if (!same(t, times[f]))
-      throw CsvError(fmt::format("{}:{}: time {} where frame {} of {} is at {}; expected the shape CSVs' times", path,
-                                 reader.row(), t, f + 1, shapes, times[f]),
-                     path, static_cast<int>(reader.row()));
-    if (!std::isfinite(value[0]))
-      throw CsvError(fmt::format("{}:{}: azimuth {}; expected a finite angle in rad", path, reader.row(), value[0]), path,
-                     static_cast<int>(reader.row()));
-    if (f > 0 && value[0] + offset < previous - std::numbers::pi) offset += kTwoPi * std::ceil((previous - value[0] - offset - std::numbers::pi) / kTwoPi);
-    psi[static_cast<Eigen::Index>(f)] = previous = value[0] + offset;
-    ++f;
-  }
-  if (f != times.size())
-    throw CsvError(fmt::format("{}: {} rows for the {} frames of {}; expected one row per frame", path, f, times.size(),
-                               shapes),
-                   path);
-  return psi;
-}
 
 int run(const MultibladeCliOptions& o) {
   const int n = static_cast<int>(o.shapes.size());
@@ -173,7 +144,7 @@ int run(const MultibladeCliOptions& o) {
     }
   }
   const BladeShapes& first = blades.front();
-  const Eigen::VectorXd psi = read_azimuth(o.azimuth, first.time, o.shapes.front());
+  const Eigen::VectorXd psi = read_azimuth(o.azimuth, first.time, o.shapes.front(), true);
   const auto frames = static_cast<Eigen::Index>(first.time.size());
   const auto points = static_cast<Eigen::Index>(first.xi.size());
 

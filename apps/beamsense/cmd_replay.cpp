@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <csignal>
@@ -25,6 +24,7 @@
 #include "beamsense/stream/stream.hpp"
 #include "beamsense/stream/transport.hpp"
 #include "common.hpp"
+#include "rotor_common.hpp"
 
 namespace beamsense::cli {
 namespace {
@@ -96,25 +96,9 @@ int run(const ReplayOptions& o) {
         truth(f, 2 * P + p) = r.phi;
       }
   }
-  Eigen::VectorXd azimuth;
-  if (!o.azimuth.empty()) {
-    const StrainCsv a = read_strain_csv(o.azimuth, {"azimuth"});
-    for (const std::string& w : a.warnings) warn(w);
-    if (a.time.size() != csv.time.size())
-      throw InputError(fmt::format("--azimuth '{}': {} rows for the {} frames of '{}'; expected one row per frame",
-                                   o.azimuth, a.time.size(), frames, o.strains));
-    azimuth.resize(frames);
-    for (Eigen::Index f = 0; f < frames; ++f) {
-      const auto i = static_cast<std::size_t>(f);
-      if (a.time[i] != csv.time[i])
-        throw InputError(fmt::format("--azimuth '{}': row {} has time {} where '{}' has {}; expected the same times",
-                                     o.azimuth, f + 2, a.time[i], o.strains, csv.time[i]));
-      if (!std::isfinite(a.values(f, 0)))
-        throw InputError(fmt::format("--azimuth '{}': row {}: azimuth {}; expected a finite angle in rad", o.azimuth,
-                                     f + 2, a.values(f, 0)));
-      azimuth[f] = a.values(f, 0);
-    }
-  }
+  // Written as in the file (serve takes the azimuth wrapped or not).
+  const Eigen::VectorXd azimuth =
+      o.azimuth.empty() ? Eigen::VectorXd() : read_azimuth(o.azimuth, csv.time, o.strains, false);
   const Eigen::Index values = n + (o.azimuth.empty() ? 0 : 1) + truth.cols();
 
   std::signal(SIGPIPE, SIG_IGN);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -177,7 +178,7 @@ int run(const ServeOptions& o) {
   if (const RotorAssembler* r = service.rotor())
     fmt::print(stderr, "beamsense: serve: rotor of {} blades (hub radius {} m, blade length {} m, precone {} deg)\n",
                r->blades(), r->config().options().hub_radius, r->config().options().blade_length,
-               r->config().options().precone * 180.0 / 3.14159265358979323846);
+               r->config().options().precone * 180.0 / std::numbers::pi);
   // Declared after the service: destroyed (server thread joined) before it.
   std::unique_ptr<LiveView> live;
   std::unique_ptr<LivePublisher> publisher;

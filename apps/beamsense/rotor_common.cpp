@@ -1,10 +1,14 @@
 #include "rotor_common.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/core.h>
 
 #include "beamsense/core/error.hpp"
+#include "beamsense/io/csv.hpp"
+#include "common.hpp"
 
 namespace beamsense::cli {
 
@@ -73,6 +77,37 @@ RotorState rotor_state_with(const Config& config, const std::optional<double>& o
     state.omega = *omega;
   }
   return state;
+}
+
+Eigen::VectorXd read_azimuth(const std::string& path, const std::vector<double>& times, const std::string& timed,
+                             bool unwrap) {
+  StrainCsvReader reader(path, {"azimuth"});
+  for (const std::string& w : reader.warnings()) warn(w);
+  Eigen::VectorXd psi(static_cast<Eigen::Index>(times.size()));
+  Eigen::VectorXd value(1);
+  double t = 0.0, offset = 0.0, previous = 0.0;
+  std::size_t f = 0;
+  while (reader.next(t, value)) {
+    if (f >= times.size())
+      throw CsvError(fmt::format("{}:{}: more rows than the {} frames of {}; expected one row per frame", path,
+                                 reader.row(), times.size(), timed),
+                     path, static_cast<int>(reader.row()));
+    if (!(t == times[f] || std::abs(t - times[f]) <= 1e-12 * std::max(std::abs(t), std::abs(times[f]))))
+      throw CsvError(fmt::format("{}:{}: time {} where frame {} of {} is at {}; expected the same times", path,
+                                 reader.row(), t, f + 1, timed, times[f]),
+                     path, static_cast<int>(reader.row()));
+    if (!std::isfinite(value[0]))
+      throw CsvError(fmt::format("{}:{}: azimuth {}; expected a finite angle in rad", path, reader.row(), value[0]), path,
+                     static_cast<int>(reader.row()));
+    if (unwrap && f > 0 && value[0] + offset < previous - std::numbers::pi) offset += (2.0 * std::numbers::pi) * std::ceil((previous - value[0] - offset - std::numbers::pi) / (2.0 * std::numbers::pi));
+    psi[static_cast<Eigen::Index>(f)] = previous = value[0] + offset;
+    ++f;
+  }
+  if (f != times.size())
+    throw CsvError(fmt::format("{}: {} rows for the {} frames of {}; expected one row per frame", path, f, times.size(),
+                               timed),
+                   path);
+  return psi;
 }
 
 }  // namespace beamsense::cli

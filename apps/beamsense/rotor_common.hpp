@@ -3,8 +3,12 @@
 /// The CLI's bridge from a configuration (io) to the rotor layer: the io layer keeps the
 /// `rotor:` and `blade_properties:` blocks as plain data (it may use core only) and the rotor
 /// layer knows nothing of configs, so the conversion lives here, beside its two users
-/// (`modes rotating`, `multiblade`).
+/// (`modes rotating`, `multiblade`), with the azimuth CSV reader of `multiblade` and `replay`.
 #include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "beamsense/io/config.hpp"
 #include "beamsense/rotor/rotating_beam.hpp"
@@ -24,5 +28,12 @@ RotorState rotor_state_of(const Config& config);
 /// rotor_state_of, with the rotor speed of `--omega` when given.
 /// @throws InputError for a given omega that is not a finite number >= 0
 RotorState rotor_state_with(const Config& config, const std::optional<double>& omega);
+
+/// Blade 1's azimuth [rad] per frame from a `time,azimuth` CSV with one row per frame at
+/// `times` (those of the file `timed`, named in messages), finite; with `unwrap`, a step of
+/// more than pi backwards is taken as a wrap (`multiblade`), else the values are as written
+/// (`replay --azimuth`). @throws CsvError naming the file and row
+Eigen::VectorXd read_azimuth(const std::string& path, const std::vector<double>& times, const std::string& timed,
+                             bool unwrap);
 
 }  // namespace beamsense::cli

@@ -122,7 +122,6 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     for (std::uint64_t i = tail_; i < head_; ++i)
       if (slots_[i % slots].used) give_up(slots_[i % slots]);
     tail_ = head_;
-    have_horizon_ = false;
     last_emitted_ = given_up_ = -std::numeric_limits<double>::infinity();
     // The other blades restart too (their times will go back as well): not a restart each.
     std::fill(blade_seen_.begin(), blade_seen_.end(), 0);
@@ -130,7 +129,7 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
   }
   blade_seen_[b] = 1;
   blade_last_[b] = time;
-  if (have_horizon_ && !(time > std::max(last_emitted_, given_up_))) {
+  if (!(time > std::max(last_emitted_, given_up_))) {  // both -inf at the start of a run
     // Its time was written already without it, or given up: nothing to assemble it with.
     stats_.late.fetch_add(1, std::memory_order_relaxed);
     unlock();
@@ -149,10 +148,7 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
   }
   if (!slot) {
     slot = &slots_[head_ % slots];
-    if (slot->used) {  // a full ring: the oldest time goes
-      give_up(*slot);
-      have_horizon_ = true;
-    }
+    if (slot->used) give_up(*slot);  // a full ring: the oldest time goes
     ++head_;
     if (head_ - tail_ > slots) tail_ = head_ - slots;
     slot->used = true;
@@ -205,7 +201,6 @@ void RotorAssembler::submit(int blade, double time, double psi1, const double* v
     }
     slot->used = false;
     last_emitted_ = time;
-    have_horizon_ = true;
     while (tail_ < head_ && !slots_[tail_ % slots].used) ++tail_;
   }
   unlock();
@@ -236,7 +231,7 @@ void RotorAssembler::drain(const Clock::time_point* tick_at) noexcept {
     if (writing_.test_and_set(std::memory_order_acquire)) return;
     write_ready();
     if (tick_at && !sinks_closed_)
-      for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
+      for (stream::Sink* sink : sinks())
         if (sink) sink->tick(*tick_at);
     tick_at = nullptr;
     writing_.clear(std::memory_order_release);
@@ -345,7 +340,7 @@ void RotorAssembler::close() noexcept {
   // ready (nothing more can be queued: closed_) and close the sinks.
   while (writing_.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
   write_ready();
-  for (stream::Sink* sink : {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()})
+  for (stream::Sink* sink : sinks())
     if (sink) sink->close();
   sinks_closed_ = true;
   writing_.clear(std::memory_order_release);

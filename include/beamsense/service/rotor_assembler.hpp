@@ -13,6 +13,7 @@
 /// complete frame is copied to a queue of ready frames, which the thread that finds no other
 /// writer at work writes out (transform, sinks, live view) outside the lock, in time order: a
 /// stalled sink holds up that one thread, never the others' lock.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -125,6 +126,10 @@ class RotorAssembler {
   void emit(Slot& slot) noexcept;
   void drain(const stream::Clock::time_point* tick_at) noexcept;
   void write_ready() noexcept;
+  /// The rotor's sinks (each may be null).
+  std::array<stream::Sink*, 4> sinks() const {
+    return {log_.get(), output_.get(), tpp_sink_.get(), harmonics_sink_.get()};
+  }
   void give_up(Slot& slot) noexcept;
   void lock() noexcept;
   void unlock() noexcept { lock_.clear(std::memory_order_release); }
@@ -141,8 +146,8 @@ class RotorAssembler {
   /// psi_1, beta_0, beta_1c, beta_1s (the TPP log's row), then the coordinates in the
   /// multiblade CSV's column order, each over the points (the output stream's record).
   std::vector<double> record_;
+  /// The run's horizon: a shape at or before the later of these is late (-inf: a new run).
   double last_emitted_ = -std::numeric_limits<double>::infinity(), given_up_ = -std::numeric_limits<double>::infinity();
-  bool have_horizon_ = false;   ///< last_emitted_ / given_up_ hold for this run
   std::vector<double> blade_last_;  ///< each blade's last time (a restart when it goes back)
   std::vector<char> blade_seen_;
   std::vector<Slot> ready_;     ///< complete frames for the writer: a ring
