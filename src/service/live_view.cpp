@@ -79,6 +79,20 @@ struct Sample {
   std::vector<double> data;
 };
 
+/// The writer's side: try-lock (a concurrent writer makes this return false: the frame is
+/// dropped), store the data with `store_data`, the time and the count, publish.
+template <class StoreData>
+bool write_slot(Slot& s, double time, StoreData store_data) noexcept {
+  std::uint32_t seq = s.seq.load(std::memory_order_relaxed);
+  if ((seq & 1u) || !s.seq.compare_exchange_strong(seq, seq + 1, std::memory_order_relaxed)) return false;
+  std::atomic_thread_fence(std::memory_order_release);
+  store_data();
+  s.time.store(time, std::memory_order_relaxed);
+  s.count.store(s.count.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  s.seq.store(seq + 2, std::memory_order_release);
+  return true;
+}
+
 bool read_slot(const Slot& slot, Sample& out) {
   const std::size_t n = 6 * static_cast<std::size_t>(slot.points);
   for (int attempt = 0; attempt < 64; ++attempt) {
@@ -258,21 +272,15 @@ void LiveView::publish(int blade, double time, const double* v, const double* w,
     return;
   }
   Slot& s = *m.slots[static_cast<std::size_t>(blade)];
-  std::uint32_t seq = s.seq.load(std::memory_order_relaxed);
-  if ((seq & 1u) || !s.seq.compare_exchange_strong(seq, seq + 1, std::memory_order_relaxed)) {
-    m.contended.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  std::atomic_thread_fence(std::memory_order_release);
-  const int n = s.points;
   const bool truth = truth_v && truth_w && truth_phi;
-  const double* src[6] = {v, w, phi, truth_v, truth_w, truth_phi};
-  for (int k = 0; k < (truth ? 6 : 3); ++k)
-    for (int i = 0; i < n; ++i) s.data[k * n + i].store(src[k][i], std::memory_order_relaxed);
-  s.time.store(time, std::memory_order_relaxed);
-  s.truth.store(truth, std::memory_order_relaxed);
-  s.count.store(s.count.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  s.seq.store(seq + 2, std::memory_order_release);
+  if (!write_slot(s, time, [&] {
+        const int n = s.points;
+        const double* src[6] = {v, w, phi, truth_v, truth_w, truth_phi};
+        for (int k = 0; k < (truth ? 6 : 3); ++k)
+          for (int i = 0; i < n; ++i) s.data[k * n + i].store(src[k][i], std::memory_order_relaxed);
+        s.truth.store(truth, std::memory_order_relaxed);
+      }))
+    m.contended.fetch_add(1, std::memory_order_relaxed);
 }
 
 void LiveView::publish_rotor(double time, double azimuth, const double* tip_flap, double coning, double longitudinal,
@@ -283,18 +291,12 @@ void LiveView::publish_rotor(double time, double azimuth, const double* tip_flap
     return;
   }
   Slot& s = *m.rotor_slot;
-  std::uint32_t seq = s.seq.load(std::memory_order_relaxed);
-  if ((seq & 1u) || !s.seq.compare_exchange_strong(seq, seq + 1, std::memory_order_relaxed)) {
+  if (!write_slot(s, time, [&] {
+        const double head[4] = {azimuth, coning, longitudinal, lateral};
+        for (int i = 0; i < 4; ++i) s.data[i].store(head[i], std::memory_order_relaxed);
+        for (int k = 0; k < m.rotor.blades; ++k) s.data[4 + k].store(tip_flap[k], std::memory_order_relaxed);
+      }))
     m.contended.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  std::atomic_thread_fence(std::memory_order_release);
-  const double head[4] = {azimuth, coning, longitudinal, lateral};
-  for (int i = 0; i < 4; ++i) s.data[i].store(head[i], std::memory_order_relaxed);
-  for (int k = 0; k < m.rotor.blades; ++k) s.data[4 + k].store(tip_flap[k], std::memory_order_relaxed);
-  s.time.store(time, std::memory_order_relaxed);
-  s.count.store(s.count.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  s.seq.store(seq + 2, std::memory_order_release);
 }
 
 void LiveView::set_stats(std::function<std::string()> stats_json) {

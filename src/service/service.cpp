@@ -59,6 +59,21 @@ BladeSpec parse_blade_spec(const std::string& text) {
 
 // ---- Blade ---------------------------------------------------------------------------------
 
+namespace {
+
+/// What every log of the service shares: rotation, flush interval, the writer's priority.
+stream::LogOptions log_options_of(const ServiceOptions& options) {
+  stream::LogOptions lo;
+  lo.max_mb = options.log_max_mb;
+  lo.keep = options.log_keep;
+  lo.flush_interval = options.log_flush;
+  // Just below the blade threads: a starved writer would end up holding the frame loop.
+  lo.writer_priority = options.realtime_priority > 1 ? options.realtime_priority - 1 : options.realtime_priority;
+  return lo;
+}
+
+}  // namespace
+
 Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : index_(index), spec_(spec) {
   if (spec_.name.empty()) spec_.name = std::filesystem::path(spec_.config).stem().string();
   Config config = load_config(spec_.config);
@@ -138,15 +153,10 @@ Blade::Blade(int index, const BladeSpec& spec, const ServiceOptions& options) : 
   source_ = stream::make_source(in, so, *stats_, order);
   if (!spec_.output.empty()) sinks_.push_back(stream::make_output(stream::parse_endpoint(spec_.output), P, *stats_));
   if (!spec_.log.empty()) {
-    stream::LogOptions lo;
+    stream::LogOptions lo = log_options_of(options);
     lo.with_u = model_->options.kinematics == Kinematics::exact;
     lo.with_truth = spec_.truth;
     lo.with_excluded = want_monitor;
-    lo.max_mb = options.log_max_mb;
-    lo.keep = options.log_keep;
-    lo.flush_interval = options.log_flush;
-    // Just below the blade threads: a starved writer would end up holding the frame loop.
-    lo.writer_priority = options.realtime_priority > 1 ? options.realtime_priority - 1 : options.realtime_priority;
     sinks_.push_back(stream::make_log(spec_.log, lo, *stats_));
   }
 }
@@ -287,12 +297,7 @@ void Service::make_rotor() {
     mo.hub_radius = r->hub_radius;
     mo.precone = r->precone;
   }
-  stream::LogOptions lo;
-  lo.max_mb = options_.log_max_mb;
-  lo.keep = options_.log_keep;
-  lo.flush_interval = options_.log_flush;
-  lo.writer_priority = options_.realtime_priority > 1 ? options_.realtime_priority - 1 : options_.realtime_priority;
-  rotor_ = std::make_unique<RotorAssembler>(mo, first.model().points, *options_.rotor, lo);
+  rotor_ = std::make_unique<RotorAssembler>(mo, first.model().points, *options_.rotor, log_options_of(options_));
   for (auto& b : blades_) b->set_rotor(rotor_.get());
 }
 
@@ -386,9 +391,8 @@ RunResult Service::run(const std::atomic<bool>& stop) {
   // A rotor of replay inputs runs in lockstep on the event loop (one record per blade per
   // round): a thread per blade would let one file run ahead of the others by more than the
   // assembler's slots, and its frames would be given up as incomplete.
-  bool lockstep = false;
-  if (rotor_)
-    for (const auto& b : blades_) lockstep = lockstep || b->replay_input();
+  // (make_rotor refuses a rotor that mixes replay files and streams.)
+  const bool lockstep = rotor_ && blades_.front()->replay_input();
   RunResult result = options_.event_loop || lockstep ? run_event_loop(stop) : run_threads(stop);
   if (rotor_) rotor_->close();  // after every blade: the last frames are in
   return result;
