@@ -29,7 +29,7 @@ static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs 
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 struct ServeOptions {
-  std::string config, input, output, log, name, http, stats_json, tare;
+  std::string config, input, output, log, name, http, stats_json, tare, cpus;
   bool truth = false;
   std::vector<std::string> blades;
   bool rotor = false;
@@ -85,6 +85,11 @@ void setup(CLI::App& sub, ServeOptions& o) {
                "with --event-loop: never sleep, spin over the inputs (takes one core whole: the lowest receipt-to-output "
                "latency, but where the acquisition shares the cores the end-to-end delay grows; docs/realtime.md)")
       ->needs(event_loop);
+  sub.add_option("--cpus", o.cpus,
+                 "run the frame thread(s) on these CPUs (e.g. 1, or 2-3: the event loop on them, blade k's thread on the "
+                 "k-th) and serve's other threads (logs, live view) on the rest; no privilege needed. Keep the "
+                 "acquisition and other programs off them too (taskset, cpusets): without real-time priority this is what "
+                 "keeps the frames from being preempted (docs/realtime.md \"A core for the frames\")");
   sub.add_option("--stats-json", o.stats_json, "write the final statistics as JSON to this file on exit");
   CLI::Option* rotor = sub.add_flag(
       "--rotor", o.rotor,
@@ -161,6 +166,7 @@ int run(const ServeOptions& o) {
   }
   if (!o.http.empty()) (void)parse_http(o.http);
   if (o.rotor) options.rotor = o.rotor_outputs;
+  if (!o.cpus.empty()) options.cpus = parse_cpu_list(o.cpus, "--cpus");
 
   std::signal(SIGPIPE, SIG_IGN);
   struct sigaction action{};
@@ -175,6 +181,10 @@ int run(const ServeOptions& o) {
     fmt::print(stderr, "beamsense: serve: blade '{}': input {} ({} values per record), {} points\n", b->name(),
                b->source().describe(), b->record_values(), b->model().n_points());
   }
+  if (const CpuPlacement& c = service.cpu_placement(); !c.frames.empty())
+    fmt::print(stderr, "beamsense: serve: frame thread{} on CPU {}, other threads on {}\n",
+               options.event_loop || service.blades().size() == 1 ? "" : "s", format_cpu_list(c.frames),
+               c.others.empty() ? "the same CPUs" : "CPU " + format_cpu_list(c.others));
   if (const RotorAssembler* r = service.rotor())
     fmt::print(stderr, "beamsense: serve: rotor of {} blades (hub radius {} m, blade length {} m, precone {} deg)\n",
                r->blades(), r->config().options().hub_radius, r->config().options().blade_length,

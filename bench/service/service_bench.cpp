@@ -4,7 +4,7 @@
 // (p50/p99/max, serve's own histogram) and serve's CPU use (getrusage of the child).
 //
 //   service_bench [--seconds 60] [--rate 10000] [--blades 4] [--transport tcp|udp] [--rt-priority N]
-//                 [--event-loop] [--busy-poll] [--no-live-view] [--rotor] [--cli PATH]
+//                 [--event-loop] [--busy-poll] [--no-live-view] [--rotor] [--cpus LIST] [--cli PATH]
 //
 // --rotor: the blades are one rotor turning at 1 rev/s (the load's period): every record
 // carries the azimuth psi_1 = 2 pi t, blade b's frames are the load at its own azimuth
@@ -17,6 +17,10 @@
 // in this program, log to a temporary file (rotated at 16 MiB, one kept); serve runs the live
 // view on an ephemeral port (every frame published to it) unless --no-live-view.
 // --event-loop / --busy-poll are passed to serve.
+// --cpus LIST is passed to serve (its frame threads on LIST, its other threads on the rest),
+// and this program's own threads (the senders and the collector: the acquisition and the
+// consumer) run on the rest too, as on a bench where the acquisition is kept off the
+// service's cores (docs/realtime.md "A core for the frames").
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -52,6 +56,7 @@
 #include <nlohmann/json.hpp>
 
 #include "beamsense/io/config.hpp"
+#include "beamsense/service/cpu_placement.hpp"
 #include "beamsense/simulate/simulate.hpp"
 #include "beamsense/stream/stream.hpp"
 #include "loopback.hpp"  // free_port, loopback
@@ -92,6 +97,8 @@ int main(int argc, char** argv) {
   const std::string config_path = arg(argc, argv, "--config", BEAMSENSE_SOURCE_DIR "/examples/circular-beam.yaml");
   std::string cli = arg(argc, argv, "--cli", (fs::read_symlink("/proc/self/exe").parent_path() / "beamsense").string());
   const std::string rt_priority = arg(argc, argv, "--rt-priority", "");
+  const std::string cpus = arg(argc, argv, "--cpus", "");
+  std::string driver_cpus;  // with --cpus: where the senders and the collector run
   const auto flag = [&](const std::string& name) {
     for (int i = 1; i < argc; ++i)
       if (argv[i] == name) return true;
@@ -129,6 +136,10 @@ int main(int argc, char** argv) {
   }
   if (event_loop) args.push_back("--event-loop");
   if (busy_poll) args.push_back("--busy-poll");
+  if (!cpus.empty()) {
+    args.push_back("--cpus");
+    args.push_back(cpus);
+  }
   if (live_view) {
     args.push_back("--http");
     args.push_back("127.0.0.1:0");
@@ -172,6 +183,22 @@ int main(int argc, char** argv) {
   if (posix_spawn(&pid, cli.c_str(), &fa, nullptr, cargv.data(), environ) != 0) {
     fmt::print(stderr, "service_bench: cannot run {}\n", cli);
     return 2;
+  }
+  if (!cpus.empty()) {
+    // After the spawn (serve needs the whole set to place itself): the collector and the
+    // senders started below inherit this thread's CPUs.
+    CpuPlacement placement;
+    try {
+      placement = plan_cpu_placement(parse_cpu_list(cpus), allowed_cpus());
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "service_bench: {}\n", e.what());
+      return 2;
+    }
+    if (placement.others.empty() || !pin_this_thread(placement.others).empty()) {
+      fmt::print(stderr, "service_bench: --cpus {}: no other CPU left for the senders\n", cpus);
+      return 2;
+    }
+    driver_cpus = format_cpu_list(placement.others);
   }
   if (transport == "udp") std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
@@ -321,9 +348,10 @@ int main(int argc, char** argv) {
   const nlohmann::json stats = nlohmann::json::parse(in);
   double load[3] = {0, 0, 0};
   ::getloadavg(load, 3);
-  fmt::print("service_bench: {} blades x {:.0f} Hz for {:.0f} s over {} loopback{}{}{}, log{}, {} cores, load average {:.1f}\n",
+  fmt::print("service_bench: {} blades x {:.0f} Hz for {:.0f} s over {} loopback{}{}{}{}, log{}, {} cores, load average {:.1f}\n",
              blades, rate, seconds, transport, rt_priority.empty() ? "" : ", serve SCHED_FIFO " + rt_priority,
              event_loop ? ", --event-loop" : ", a thread per blade", busy_poll ? " --busy-poll" : "",
+             cpus.empty() ? "" : fmt::format(", --cpus {} (senders and collector on CPU {})", cpus, driver_cpus),
              live_view ? " and live view" : "", std::thread::hardware_concurrency(), load[0]);
   fmt::print("{:<8} {:>9} {:>9} {:>9} {:>6} {:>5} {:>5} {:>9} {:>9} {:>9} {:>12}\n", "blade", "sent", "solved",
              "output", "drops", "bad", "late", "p50 [us]", "p99 [us]", "max [us]", "sender lag");

@@ -19,6 +19,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -247,7 +248,10 @@ LiveView::LiveView(LiveViewOptions options, std::vector<LiveBlade> blades, LiveR
   m.wake_read = pipe_fds[0];
   m.wake_write = pipe_fds[1];
   m.connections.reserve(kMaxConnections);
-  m.thread = std::thread([&m] { m.run(); });
+  m.thread = std::thread([&m] {
+    pthread_setname_np(pthread_self(), "bs-live");
+    m.run();
+  });
 }
 
 LiveView::~LiveView() {

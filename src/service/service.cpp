@@ -252,6 +252,17 @@ void Blade::close() noexcept {
 
 Service::Service(ServiceOptions options) : options_(std::move(options)) {
   if (options_.blades.empty()) throw InputError("serve: no blade: give --config and --input, or --blade");
+  if (!options_.cpus.empty()) {
+    // Before the blades: the logs' writer threads they start inherit the calling thread's CPUs.
+    placement_ = plan_cpu_placement(options_.cpus, allowed_cpus());
+    if (placement_.others.empty())
+      placement_notes_.push_back(fmt::format("--cpus {}: no other CPU is left for serve's other threads; they share "
+                                             "the frames' CPUs",
+                                             format_cpu_list(placement_.frames)));
+    else if (const std::string why = pin_this_thread(placement_.others); !why.empty())
+      placement_notes_.push_back(fmt::format("--cpus: could not move serve's other threads to CPUs {} ({})",
+                                             format_cpu_list(placement_.others), why));
+  }
   for (std::size_t i = 0; i < options_.blades.size(); ++i)
     blades_.push_back(std::make_unique<Blade>(static_cast<int>(i), options_.blades[i], options_));
   if (options_.rotor) make_rotor();
@@ -309,6 +320,16 @@ void Service::set_publisher(FramePublisher* publisher) {
 
 namespace {
 
+/// The frame thread's name (top -H, /proc) and its CPUs (ServiceOptions::cpus), or a note why not.
+void place_frame_thread(const char* name, const std::vector<int>& cpus, std::mutex& mutex, RunResult& result) {
+  pthread_setname_np(pthread_self(), name);
+  if (cpus.empty()) return;
+  if (const std::string why = pin_this_thread(cpus); !why.empty()) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    result.notes.push_back(fmt::format("{}: could not run on CPUs {} ({})", name, format_cpu_list(cpus), why));
+  }
+}
+
 /// SCHED_FIFO for the calling thread, or a note why not.
 void set_realtime(int priority, const std::string& who, std::mutex& mutex, RunResult& result) {
   if (priority <= 0) return;
@@ -332,8 +353,10 @@ void record_failure(Blade& blade, std::mutex& mutex, RunResult& result) {
 
 RunResult Service::run_event_loop(const std::atomic<bool>& stop) {
   RunResult result;
+  result.notes = placement_notes_;
   std::mutex mutex;
   std::thread loop([&] {
+    place_frame_thread("bs-frames", placement_.frames, mutex, result);
     set_realtime(options_.realtime_priority, "the event loop", mutex, result);
     const std::size_t n = blades_.size();
     std::vector<char> active(n, 1);
@@ -400,12 +423,18 @@ RunResult Service::run(const std::atomic<bool>& stop) {
 
 RunResult Service::run_threads(const std::atomic<bool>& stop) {
   RunResult result;
+  result.notes = placement_notes_;
   std::mutex mutex;
   std::vector<std::thread> threads;
-  for (auto& blade_ptr : blades_) {
-    Blade* blade = blade_ptr.get();
+  for (std::size_t k = 0; k < blades_.size(); ++k) {
+    Blade* blade = blades_[k].get();
     const int priority = options_.realtime_priority;
-    threads.emplace_back([blade, priority, &stop, &result, &mutex] {
+    std::vector<int> cpus;  // blade k on cpus[k % size]
+    if (!placement_.frames.empty()) cpus.push_back(placement_.frames[k % placement_.frames.size()]);
+    threads.emplace_back([blade, priority, k, cpus, &stop, &result, &mutex] {
+      char name[16];
+      std::snprintf(name, sizeof name, "bs-blade-%zu", k + 1);
+      place_frame_thread(name, cpus, mutex, result);
       set_realtime(priority, fmt::format("blade '{}'", blade->name()), mutex, result);
       ReadStatus status = ReadStatus::idle;
       while (!stop.load(std::memory_order_relaxed)) {
@@ -446,6 +475,8 @@ nlohmann::json counters(const stream::StreamStats& s) {
 std::string Service::stats_json() const {
   nlohmann::json out = nlohmann::json::object();
   out["uptime_s"] = std::chrono::duration<double>(Clock::now() - started_).count();
+  if (!placement_.frames.empty())
+    out["cpus"] = {{"frames", format_cpu_list(placement_.frames)}, {"others", format_cpu_list(placement_.others)}};
   nlohmann::json blades = nlohmann::json::array();
   nlohmann::json total = counters(stream::StreamStats{});
   std::vector<std::uint64_t> merged;

@@ -244,6 +244,7 @@ class LogSink final : public Sink {
   }
 
   void write_loop() noexcept {
+    pthread_setname_np(pthread_self(), "bs-log");
     if (options_.writer_priority > 0) {  // best effort: serve reports a refused priority already
       sched_param param{};
       param.sched_priority = options_.writer_priority;

@@ -33,6 +33,7 @@
 #include "beamsense/io/config.hpp"
 #include "beamsense/simulate/simulate.hpp"
 #include "beamsense/io/csv.hpp"
+#include "beamsense/service/cpu_placement.hpp"
 #include "beamsense/stream/stream.hpp"
 #include "loopback.hpp"
 
@@ -535,6 +536,103 @@ TEST(ServeLiveView, StatsAreServedAtSlashStatsWhileFramesFlow) {
   EXPECT_EQ(lat["max"].get<double>(), s["blades"][0]["latency_us"]["max"].get<double>());
   serve.signal(SIGINT);
   EXPECT_EQ(serve.wait(), 0) << serve.err();
+}
+
+// ---- --cpus: the frame threads on their CPUs, every other thread off them -------------------
+
+/// Each thread of process `pid`: its name and the kernel's Cpus_allowed_list for it.
+std::vector<std::pair<std::string, std::string>> threads_of(pid_t pid) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& task : fs::directory_iterator(fs::path("/proc") / std::to_string(pid) / "task")) {
+    std::string name = read_text(task.path() / "comm");
+    if (!name.empty() && name.back() == '\n') name.pop_back();
+    std::istringstream status(read_text(task.path() / "status"));
+    std::string line, cpus;
+    while (std::getline(status, line))
+      if (line.rfind("Cpus_allowed_list:", 0) == 0) cpus = line.substr(line.find_first_not_of(" \t", 18));
+    out.emplace_back(name, cpus);
+  }
+  return out;
+}
+
+/// This process's CPUs, from the kernel (the same list serve starts with).
+std::vector<int> test_cpus() {
+  std::istringstream status(read_text("/proc/self/status"));
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("Cpus_allowed_list:", 0) == 0) return parse_cpu_list(line.substr(line.find_first_not_of(" \t", 18)));
+  return {};
+}
+
+// With --cpus C (the last CPU here), the event loop's thread (bs-frames), or each blade's
+// (bs-blade-k), runs on C alone while frames flow, and every other thread of serve (its main
+// thread, the logs' writers bs-log, the live view bs-live) on the other CPUs; the frames are
+// the offline reconstruction's, bit for bit, and /stats says where they run.
+TEST(ServeCpus, FrameThreadsRunOnTheirCpuAndEveryOtherThreadOffIt) {
+  const std::vector<int> cpus = test_cpus();
+  if (cpus.size() < 2) GTEST_SKIP() << "needs two CPUs (this process may use " << cpus.size() << ")";
+  const std::string frames_cpu = std::to_string(cpus.back());
+  std::vector<int> rest(cpus.begin(), cpus.end() - 1);
+  const std::string others = format_cpu_list(rest);
+  Case c("0.001", "3");  // 3001 frames at 1 kHz: 3 s of service to look at
+  for (const bool event_loop : {true, false}) {
+    const fs::path a = c.dir.path / "a.csv", b = c.dir.path / "b.csv", stats = c.dir.path / "stats.json";
+    for (const fs::path& f : {a, b, stats}) fs::remove(f);
+    const std::string input = "replay:" + c.strains.string() + "?rate=1000";
+    std::vector<std::string> args{"serve", "--cpus", frames_cpu, "--http", "127.0.0.1:0", "--stats-json", stats.string(),
+                                  "--blade", fmt::format("config={},input={},log={},name=A", kExample, input, a.string()),
+                                  "--blade", fmt::format("config={},input={},log={},name=B", kExample, input, b.string())};
+    if (event_loop) args.push_back("--event-loop");
+    Process serve(args, c.dir.path, event_loop ? "serve-loop" : "serve-threads");
+    // Once the frames flow (the live view is up), look at every thread.
+    std::vector<std::pair<std::string, std::string>> seen;
+    for (int i = 0; i < 300; ++i) {
+      seen = threads_of(serve.pid());
+      const auto frame_threads = std::count_if(seen.begin(), seen.end(), [](const auto& t) {
+        return t.first == "bs-frames" || t.first.rfind("bs-blade-", 0) == 0;
+      });
+      const bool live = std::any_of(seen.begin(), seen.end(), [](const auto& t) { return t.first == "bs-live"; });
+      if (frame_threads == (event_loop ? 1 : 2) && live) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    int frame_threads = 0, logs = 0, live = 0;
+    for (const auto& [name, allowed] : seen) {
+      const bool frames = name == "bs-frames" || name.rfind("bs-blade-", 0) == 0;
+      frame_threads += frames;
+      logs += name == "bs-log";
+      live += name == "bs-live";
+      EXPECT_EQ(allowed, frames ? frames_cpu : others) << "thread " << name << (event_loop ? " (event loop)" : "");
+    }
+    EXPECT_EQ(frame_threads, event_loop ? 1 : 2);
+    EXPECT_EQ(logs, 2);
+    EXPECT_EQ(live, 1);
+    EXPECT_NE(serve.err().find(fmt::format("other threads on CPU {}", others)), std::string::npos) << serve.err();
+    // The live view keeps serve up after the replays end: stop it once both logs are complete.
+    const std::size_t expected = rows(c.offline).size();
+    for (int i = 0; i < 2000 && (rows(a).size() < expected || rows(b).size() < expected); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    serve.signal(SIGINT);
+    EXPECT_EQ(serve.wait(), 0) << serve.err();
+    EXPECT_EQ(rows(a), rows(c.offline));
+    EXPECT_EQ(rows(b), rows(c.offline));
+    const nlohmann::json st = stats_of(stats);
+    EXPECT_EQ(st["cpus"]["frames"], frames_cpu);
+    EXPECT_EQ(st["cpus"]["others"], others);
+  }
+}
+
+TEST(ServeCpus, ACpuListThatIsWrongOrNotAllowedIsRefusedWithExitStatus2) {
+  TempDir dir;
+  const std::string allowed = format_cpu_list(test_cpus());
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"1-0", "--cpus '1-0': the range '1-0' runs backwards"},
+      {"one", "--cpus 'one': 'one' is not a CPU number"},
+      {"1000", "--cpus 1000: CPU 1000 is not one this process may run on (allowed: " + allowed + ")"}};
+  for (const auto& [list, expected] : cases) {
+    Process p({"serve", "-c", kExample, "--input", "udp://127.0.0.1:0", "--cpus", list}, dir.path, "p");
+    EXPECT_EQ(p.wait(), 2) << list;
+    EXPECT_NE(p.err().find(expected), std::string::npos) << p.err();
+  }
 }
 
 // ---- sensor faults (issue 10) -------------------------------------------------------------

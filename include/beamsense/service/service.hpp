@@ -16,6 +16,7 @@
 
 #include "beamsense/core/model.hpp"
 #include "beamsense/core/solve.hpp"
+#include "beamsense/service/cpu_placement.hpp"
 #include "beamsense/faults/monitor.hpp"
 #include "beamsense/frontend/sensor_front_end.hpp"
 #include "beamsense/io/config.hpp"
@@ -70,6 +71,13 @@ struct ServiceOptions {
   /// core whole; the wake-up of a sleeping thread is gone from every record's path, but a
   /// sender or DAQ process on the same cores gets less CPU (docs/realtime.md: end to end).
   bool busy_poll = false;
+  /// The CPUs of the frame threads (`--cpus`, cpu_placement.hpp): the event loop runs on these
+  /// CPUs, or blade k's thread on cpus[k % size]. The constructor confines the calling thread
+  /// to the other CPUs this process may use, so that every thread made after it (the logs'
+  /// writers, the live view, ...) stays off them; where nothing is left they share (a note).
+  /// Empty: no placement. Without real-time priority this is what keeps other threads from
+  /// preempting the frames (docs/realtime.md "A core for the frames").
+  std::vector<int> cpus;
   /// The blades are the N blades of one rotor, in order (blade k at psi_1 + 2 pi (k-1) / N):
   /// each record carries one more value after its strain (or raw) channels, before any truth:
   /// psi_1 [rad], blade 1's azimuth; a replay CSV carries it as a column `azimuth`. The frames
@@ -167,6 +175,7 @@ class Service {
  public:
   /// @throws InputError (and subclasses) for any blade that cannot be set up, and with
   /// ServiceOptions::rotor for blades whose points or rotor: blocks differ (naming both configs)
+  /// @throws InputError for ServiceOptions::cpus naming a CPU this process may not use
   explicit Service(ServiceOptions options);
   ~Service();
   void set_publisher(FramePublisher* publisher);
@@ -181,6 +190,8 @@ class Service {
   /// A human-readable table of the same numbers (printed on exit).
   std::string stats_text() const;
   const std::vector<std::unique_ptr<Blade>>& blades() const { return blades_; }
+  /// ServiceOptions::cpus as placed (both lists empty without it).
+  const CpuPlacement& cpu_placement() const { return placement_; }
 
  private:
   RunResult run_event_loop(const std::atomic<bool>& stop);
@@ -191,6 +202,8 @@ class Service {
   std::vector<std::unique_ptr<Blade>> blades_;
   std::unique_ptr<RotorAssembler> rotor_;
   stream::Clock::time_point started_;
+  CpuPlacement placement_;                 ///< ServiceOptions::cpus against the allowed CPUs
+  std::vector<std::string> placement_notes_;  ///< why a placement did not take (RunResult::notes)
 };
 
 }  // namespace beamsense
