@@ -90,6 +90,7 @@ struct SectionAnalysis::Impl {
   Eigen::VectorXd chi_plain[2];    // their parts without Poisson's ratio (the nu = 0 field)
   Vec2 ab[2];                      // (a, b) of the unit shear forces along eta, zeta
   double J = 0.0;
+  double Gamma = 0.0;  // warping constant
   Vec2 shear_centre = Vec2::Zero(), flexural_centre = Vec2::Zero();
   Mat2 F = Mat2::Zero(), F_plain = Mat2::Zero();
   std::vector<Eigen::AlignedBox2d> boxes;
@@ -260,6 +261,21 @@ void SectionAnalysis::Impl::run() {
   shear_centre = Vec2((Sw.x() * Iyz - Iyy * Sw.y()) / det, (Izz * Sw.x() - Iyz * Sw.y()) / det);
   // Moment about O of a unit force along eta at (eta_s, zeta_s) is -zeta_s; along zeta, +eta_s.
   flexural_centre = Vec2(M(1), -M(0));
+
+  // Pass 4: the warping constant, int w_S^2 dA with w_S about the shear centre (zero mean).
+  Gamma = 0.0;
+  for (const auto& e : mesh.elements) {
+    const auto X = element_nodes(mesh, e);
+    Vec6 we;
+    for (int k = 0; k < 6; ++k) we(k) = w_origin(e[static_cast<std::size_t>(k)]);
+    for (const auto& q : rule()) {
+      shape(q.r, q.s, N, dN);
+      const Mat2 Jm = X * dN;
+      const Vec2 x = X * N;
+      const double ws = N.dot(we) - shear_centre.y() * (x.x() - centroid.x()) + shear_centre.x() * (x.y() - centroid.y());
+      Gamma += q.w * Jm.determinant() * ws * ws;
+    }
+  }
 }
 
 void SectionAnalysis::Impl::locate(const Vec2& p, int& element, double& r, double& s) const {
@@ -346,6 +362,7 @@ PrincipalAxes SectionAnalysis::principal_axes() const {
 }
 
 double SectionAnalysis::torsion_constant() const { return impl_->J; }
+double SectionAnalysis::warping_constant() const { return impl_->Gamma; }
 Eigen::Vector2d SectionAnalysis::shear_centre() const { return impl_->shear_centre; }
 Eigen::Vector2d SectionAnalysis::flexural_centre() const { return impl_->flexural_centre; }
 Eigen::Matrix2d SectionAnalysis::shear_compliance() const { return impl_->F; }

@@ -117,6 +117,72 @@ TEST(SectionAnalysis, RectangleTorsionAgainstTheSaintVenantSeries) {
   }
 }
 
+/// Warping constant int psi^2 dA of the rectangle |x| <= a, |y| <= b from its Saint-Venant
+/// warping function (Timoshenko & Goodier sec. 109, u = phi' psi):
+/// psi = x y - 32 a^2 / pi^3 sum_{n odd} (-1)^((n-1)/2) sin(n pi x / 2a) sinh(n pi y / 2a) / (n^3 cosh(n pi b / 2a)),
+/// integrated by 64 x 64-point Gauss-Legendre (psi is smooth): independent of the section FE.
+double rectangle_warping_constant(double a, double b) {
+  // Gauss-Legendre nodes on [-1, 1] by Newton on P_n.
+  const int n = 64;
+  std::vector<double> x(n), w(n);
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = z;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-16) break;
+    }
+    x[static_cast<std::size_t>(i)] = z;
+    w[static_cast<std::size_t>(i)] = 2 / ((1 - z * z) * dp * dp);
+  }
+  auto psi = [&](double X, double Y) {
+    double sum = 0.0;
+    for (int m = 1; m < 400; m += 2) {
+      const double k = m * kPi / (2 * a);
+      // sinh(k Y) / cosh(k b) without overflow: |Y| <= b.
+      const double ratio = (std::exp(k * (Y - b)) - std::exp(-k * (Y + b))) / (1 + std::exp(-2 * k * b));
+      sum += ((m / 2) % 2 == 0 ? 1.0 : -1.0) * std::sin(k * X) * ratio / (m * m * m);
+    }
+    return X * Y - 32 * a * a / (kPi * kPi * kPi) * sum;
+  };
+  double gamma = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double v = psi(a * x[static_cast<std::size_t>(i)], b * x[static_cast<std::size_t>(j)]);
+      gamma += w[static_cast<std::size_t>(i)] * w[static_cast<std::size_t>(j)] * v * v;
+    }
+  return gamma * a * b;
+}
+
+// The warping constant against closed forms: zero for a circle, k^2 pi a^3 b^3 / 24 for an
+// ellipse (w = -k eta zeta), the series above for rectangles, b^3 t^3 / 144 for a thin strip.
+TEST(SectionAnalysis, WarpingConstantAgainstClosedForms) {
+  const double R = 0.02;
+  const SectionAnalysis circle(CircleShape{R}, opts(R / 10));
+  EXPECT_LT(circle.warping_constant(), 1e-6 * kPi * std::pow(R, 6) / 2) << circle.warping_constant();
+  const double a = 0.04, b = 0.02, k = (a * a - b * b) / (a * a + b * b);
+  const SectionAnalysis ell(ellipse(a, b, 400), opts(b / 10));
+  EXPECT_LT(rel(ell.warping_constant(), k * k * kPi * std::pow(a * b, 3) / 24), 5e-3) << ell.warping_constant();
+  for (double aspect : {1.0, 3.0, 10.0}) {
+    const double t = 0.01, w = aspect * t;
+    const double ref = rectangle_warping_constant(t / 2, w / 2);
+    // (t / 16: the square's small Gamma is a difference of near terms; t / 8 leaves 0.6 % there)
+    const SectionAnalysis s(RectangleShape{w, t}, opts(t / 16));
+    EXPECT_LT(rel(s.warping_constant(), ref), 5e-3) << "aspect " << aspect << ": " << s.warping_constant() << " vs " << ref;
+    const SectionAnalysis turned(RectangleShape{t, w}, opts(t / 16));
+    EXPECT_LT(rel(turned.warping_constant(), ref), 5e-3) << "aspect " << aspect << " turned";
+  }
+  // The series against the thin-strip limit b^3 t^3 / 144 (a check of the reference itself).
+  EXPECT_LT(rel(rectangle_warping_constant(0.0005, 0.05), std::pow(0.1 * 0.001, 3) / 144), 0.03);
+}
+
 TEST(SectionAnalysis, RectangleSurfaceShearMatchesTheSeriesOfGeometry) {
   // g at the middle of the long side, against RectangleSection's series (geometry.cpp).
   const double W = 0.1, T = 0.01;

@@ -102,6 +102,9 @@ class SectionAnalysis {
   double warping(double eta, double zeta) const;
   /// [m] engineering shear strains (gamma_xi_eta, gamma_xi_zeta) per unit twist rate.
   Eigen::Vector2d torsion_shear_strain(double eta, double zeta) const;
+  /// [m^6] warping constant Gamma = int w^2 dA of warping() (Vlasov: the bimoment's stiffness is
+  /// E Gamma). Zero for a circle; b^3 t^3 / 144 for a thin b x t strip.
+  double warping_constant() const;
 
   // ---- flexure (unit shear forces) -----------------------------------------------------------
   /// [Pa/N = 1/m^2] shear stresses (tau_xi_eta, tau_xi_zeta) of a unit shear force along +eta
