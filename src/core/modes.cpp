@@ -172,6 +172,37 @@ std::string CantileverStaticShapes::describe() const {
   return fmt::format("static cantilever {} shapes, {}", kind_ == Kind::torsion ? "torsion" : "bending", count_);
 }
 
+// ---- warping restrained at the root -------------------------------------------
+
+WarpingRestrainedTorsion::WarpingRestrainedTorsion(std::shared_ptr<const ModeSet> free_warping, double k)
+    : free_(std::move(free_warping)), k_(k) {
+  if (!free_) throw InputError("warping-restrained torsion: the free-warping shapes are null: expected a mode set");
+  if (!(std::isfinite(k) && k > 0.0))
+    throw InputError(fmt::format("warping-restrained torsion: decay rate k = {} 1/m: expected a positive finite value "
+                                 "(k = sqrt(G J / (E Gamma)))",
+                                 k));
+  root_slope_ = Eigen::VectorXd::Zero(free_->count());
+  free_->evaluate(0.0, 1, root_slope_);
+}
+
+void WarpingRestrainedTorsion::evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const {
+  free_->evaluate(xi, derivative, out);
+  const double e = std::exp(-k_ * xi);
+  double b = 0.0;  // the j-th derivative of (1 - e^(-k x)) / k
+  switch (derivative) {
+    case 0: b = -std::expm1(-k_ * xi) / k_; break;
+    case 1: b = e; break;
+    case 2: b = -k_ * e; break;
+    case 3: b = k_ * k_ * e; break;
+    default: b = 0.0;
+  }
+  out -= b * root_slope_;
+}
+
+std::string WarpingRestrainedTorsion::describe() const {
+  return fmt::format("{}, root warping restrained (k = {:.4g} 1/m)", free_->describe(), k_);
+}
+
 // ---- concatenated ------------------------------------------------------------
 
 ConcatenatedModes::ConcatenatedModes(std::vector<std::shared_ptr<const ModeSet>> parts) : parts_(std::move(parts)) {

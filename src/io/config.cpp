@@ -21,6 +21,7 @@
 #include "beamsense/core/error.hpp"
 #include "beamsense/io/limits.hpp"
 #include "beamsense/io/modes_file.hpp"
+#include "beamsense/section/section_analysis.hpp"
 #include "beamsense/io/text.hpp"
 #include "section_types.hpp"
 #include "yaml_value.hpp"
@@ -390,11 +391,17 @@ std::vector<Sensor> parse_sensors(const Value& v, const Section& section, const 
 
 // ---- modes, options, channels ---------------------------------------------------------
 
-ModeSource parse_mode_source(const Value& v, const fs::path& base_dir) {
+ModeSource parse_mode_source(const Value& v, const fs::path& base_dir, bool torsion) {
   ModeSource m;
   if (!v.present()) return m;  // no modes in this direction
-  static constexpr std::string_view keys[] = {"source", "count", "static", "path"};
-  v.check_keys(keys, "a map {source: analytic|file, count: n, static: k (optional), path: (file only)}");
+  static constexpr std::string_view keys[] = {"source", "count", "static", "path", "root"};
+  v.check_keys(keys, "a map {source: analytic|file, count: n, static: k (optional), path: (file only), root: "
+                     "free|restrained (torsion only)}");
+  if (const Value root = v.get("root"); root.present()) {
+    static constexpr std::string_view roots[] = {"free", "restrained"};
+    if (!torsion) root.fail("root is only read for torsion", "no root: key for bending modes");
+    m.restrained_root = root.choice(roots, "the root's warping") == 1;
+  }
   static constexpr std::string_view sources[] = {"analytic", "file"};
   const Value source = v.get("source");
   m.kind = source.present() ? static_cast<ModeSource::Kind>(source.choice(sources, "mode source"))
@@ -729,9 +736,9 @@ Config parse(const std::string& yaml, const std::string& source, const fs::path&
   static constexpr std::string_view mode_keys[] = {"chordwise", "flapwise", "torsion", "classification"};
   modes.check_keys(mode_keys, "a map {chordwise: ..., flapwise: ..., torsion: ..., classification: ...}");
   c.classification = parse_classification(modes.get("classification"));
-  c.chordwise = parse_mode_source(modes.get("chordwise"), base_dir);
-  c.flapwise = parse_mode_source(modes.get("flapwise"), base_dir);
-  c.torsion = parse_mode_source(modes.get("torsion"), base_dir);
+  c.chordwise = parse_mode_source(modes.get("chordwise"), base_dir, false);
+  c.flapwise = parse_mode_source(modes.get("flapwise"), base_dir, false);
+  c.torsion = parse_mode_source(modes.get("torsion"), base_dir, true);
   // No mode in any direction reconstructs v = w = phi = 0 whatever the strains: not a model.
   if (c.chordwise.count + c.flapwise.count + c.torsion.count + c.chordwise.static_shapes + c.flapwise.static_shapes +
           c.torsion.static_shapes ==
@@ -805,8 +812,27 @@ ModeSets make_modes(const Config& config) {
     return std::make_shared<const ConcatenatedModes>(
         std::vector<std::shared_ptr<const ModeSet>>{shapes, vibration(s, direction)});
   };
-  return ModeSets{make(config.chordwise, ModeDirection::chordwise), make(config.flapwise, ModeDirection::flapwise),
-                  make(config.torsion, ModeDirection::torsion)};
+  ModeSets sets{make(config.chordwise, ModeDirection::chordwise), make(config.flapwise, ModeDirection::flapwise),
+                make(config.torsion, ModeDirection::torsion)};
+  if (config.torsion.restrained_root && sets.torsion && sets.torsion->count() > 0) {
+    // Vlasov's decay rate of the clamp's boundary layer, k = sqrt(G J / (E Gamma)), from the
+    // section analysis (docs/method.md "Warping restraint at the root").
+    const auto* analysed = dynamic_cast<const AnalysedSection*>(config.section.get());
+    if (!analysed || !config.material)
+      throw ConfigError(fmt::format("{}: modes.torsion.root: restrained needs the section analysis (section.coefficients: "
+                                    "numerical, the default) and material E and G, for the warping constant and "
+                                    "k = sqrt(G J / (E Gamma)); expected both, or root: free",
+                                    config.source),
+                        config.source);
+    const SectionAnalysis& s = analysed->analysis();
+    const double J = s.torsion_constant(), gamma = s.warping_constant();
+    // A section that does not warp (a circle, a tube: Gamma at round-off) has no boundary layer.
+    if (gamma > 1e-9 * J * s.area()) {
+      const double k = std::sqrt(config.material->G * J / (config.material->E * gamma));
+      sets.torsion = std::make_shared<const WarpingRestrainedTorsion>(sets.torsion, k);
+    }
+  }
+  return sets;
 }
 
 Model build_model(const Config& config, const std::vector<double>& extra_points) {

@@ -1,5 +1,6 @@
 // Shape functions: analytic cantilever bending/torsion and tabulated modes.
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 
@@ -239,3 +240,52 @@ TEST(ConcatenatedModes, PartsInOrder) {
 
 }  // namespace
 }  // namespace beamsense
+
+// The restrained-warping torsion shapes against Vlasov's closed form for a tip torque T on a
+// cantilever clamped against warping at 0 and free at L (G J phi' - E Gamma phi''' = T,
+// phi(0) = phi'(0) = 0, phi''(L) = 0):
+//   phi(x) = (T / GJ) [x - (sinh kL - sinh k(L - x)) / (k cosh kL)],
+// independent of the code; with n = x / L the static tip-torque shape, phi L GJ / T = n_r to
+// within e^(-kL). And n_r(0) = n_r'(0) = 0 for every shape, the derivatives by finite differences.
+TEST(WarpingRestrainedTorsion, TipTorqueIsVlasovsSolutionAndTheRootCannotTurnOrWarp) {
+  const double L = 2.0, k = 40.0;
+  const auto tip_torque = std::make_shared<const CantileverStaticShapes>(L, 1, CantileverStaticShapes::Kind::torsion);
+  const WarpingRestrainedTorsion restrained(tip_torque, k);
+  Eigen::VectorXd n(1);
+  for (double x : {0.0, 0.01, 0.05, 0.2, 1.0, 1.9, 2.0}) {
+    const double vlasov = (x - (std::sinh(k * L) - std::sinh(k * (L - x))) / (k * std::cosh(k * L))) / L;
+    restrained.evaluate(x, 0, n);
+    EXPECT_NEAR(n[0], vlasov, 1e-12) << "x = " << x;
+    const double vlasov_rate = (1.0 - std::cosh(k * (L - x)) / std::cosh(k * L)) / L;
+    restrained.evaluate(x, 1, n);
+    EXPECT_NEAR(n[0], vlasov_rate, 1e-12) << "x = " << x;
+  }
+  // Far from the root the twist is the free shape's less n'(0) / k: 1/(kL) = 1.25 % of the tip's.
+  restrained.evaluate(L, 0, n);
+  EXPECT_NEAR(n[0], 1.0 - 1.0 / (k * L), 1e-15);
+
+  const auto modes = std::make_shared<const ConcatenatedModes>(std::vector<std::shared_ptr<const ModeSet>>{
+      std::make_shared<const CantileverStaticShapes>(L, 2, CantileverStaticShapes::Kind::torsion),
+      std::make_shared<const CantileverTorsionModes>(L, 3)});
+  const WarpingRestrainedTorsion set(modes, k);
+  ASSERT_EQ(set.count(), 5);
+  Eigen::VectorXd a(5), b(5), d(5);
+  set.evaluate(0.0, 0, a);
+  set.evaluate(0.0, 1, b);
+  EXPECT_LT(a.cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT(b.cwiseAbs().maxCoeff(), 1e-12);
+  const double h = 1e-6;
+  for (double x : {0.003, 0.05, 0.7, 1.5}) {
+    for (int order = 0; order < 3; ++order) {
+      set.evaluate(x + h, order, a);
+      set.evaluate(x - h, order, b);
+      set.evaluate(x, order + 1, d);
+      const Eigen::VectorXd fd = (a - b) / (2 * h);
+      EXPECT_LT((fd - d).cwiseAbs().maxCoeff(), 1e-5 * std::pow(k, order + 1)) << "x = " << x << ", order " << order;
+    }
+  }
+  EXPECT_NE(set.describe().find("root warping restrained (k = 40 1/m)"), std::string::npos) << set.describe();
+  EXPECT_THROW(WarpingRestrainedTorsion(modes, 0.0), InputError);
+  EXPECT_THROW(WarpingRestrainedTorsion(modes, std::numeric_limits<double>::infinity()), InputError);
+  EXPECT_THROW(WarpingRestrainedTorsion(nullptr, k), InputError);
+}

@@ -3,6 +3,7 @@
 // section fit against imposed motions, the deck text, and small ccx runs against beam theory.
 // The ccx runs are skipped (GTEST_SKIP) when `ccx` is not installed.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -1200,6 +1201,73 @@ TEST(FeRotor, FourBladesGiveTheMultibladeCoordinatesOfTheLoads) {
     for (const char* q : {"w_0", "w_1c", "w_1s", "w_d"})
       EXPECT_NEAR(r.at(q)[f], t.at(q)[f], 0.03 * w0) << q << " frame " << f;
   }
+  fs::remove_all(dir);
+}
+
+/// The largest error over the frames at each xi, relative to the truth's peak there, of v, w
+/// and phi: {xi: {v, w, phi}}.
+std::map<double, std::array<double, 3>> peak_relative_errors(const ShapeCsv& truth, const ShapeCsv& rec) {
+  std::map<double, std::array<double, 3>> peak, worst;
+  std::map<std::pair<double, double>, const ShapeRow*> by_key;
+  for (const ShapeRow& r : rec.rows) by_key[{r.time, r.xi}] = &r;
+  for (const ShapeRow& t : truth.rows) {
+    const auto it = by_key.find({t.time, t.xi});
+    if (it == by_key.end()) continue;
+    const double tv[3] = {t.v, t.w, t.phi}, rv[3] = {it->second->v, it->second->w, it->second->phi};
+    for (int q = 0; q < 3; ++q) {
+      peak[t.xi][static_cast<std::size_t>(q)] = std::max(peak[t.xi][static_cast<std::size_t>(q)], std::abs(tv[q]));
+      worst[t.xi][static_cast<std::size_t>(q)] = std::max(worst[t.xi][static_cast<std::size_t>(q)], std::abs(rv[q] - tv[q]));
+    }
+  }
+  for (auto& [xi, e] : worst)
+    for (int q = 0; q < 3; ++q) e[static_cast<std::size_t>(q)] /= peak[xi][static_cast<std::size_t>(q)];
+  return worst;
+}
+
+// The clamp holds the root section's warping, so the solid's twist at the first station (two
+// chord widths out) is below Saint-Venant's, which free-warping shapes follow (docs/rotor.md).
+// A revolution under lift, drag and a pitching moment (CalculiX, 8 azimuths), reconstructed
+// with the 1-D solver's rotating modes: with `root: restrained` flap, lag and twist are within
+// 5 % of the truth's peak at every station and the tip; with the root free the first station's
+// twist is more than 8 % off.
+TEST(FeRotor, RestrainedRootBringsTheRotatingTwistWithinFivePercent) {
+  if (!have_ccx()) GTEST_SKIP() << "ccx not installed";
+  const fs::path dir = scratch("rotor-restrained");
+  std::ofstream(dir / "c.yaml") << rotating_blade_config(RotatingReference::G);
+  const std::string cli = std::string(BEAMSENSE_CLI), quiet = " > /dev/null 2>> " + (dir / "err.txt").string();
+  auto path = [&](const char* name) { return (dir / name).string(); };
+  const std::string fe = cli + " fe rotor --config " + path("c.yaml") + " --azimuths 8 --lift q0=300,q1c=60,q1s=-40,q2c=20" +
+                         " --inplane q0=-40,q1s=15 --moment q0=3,q1c=-1.5,q1s=1 --strains " + path("s.csv") + " --truth " +
+                         path("t.csv") + quiet;
+  ASSERT_EQ(std::system(fe.c_str()), 0) << fe;
+  const std::string modes = cli + " modes rotating --config " + path("c.yaml") + " --modes 14 --out " + path("rot.yaml") + quiet;
+  ASSERT_EQ(std::system(modes.c_str()), 0) << modes;
+  std::string text = rotating_blade_config(RotatingReference::G);
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"chordwise: {source: analytic, count: 3}", "chordwise: {source: file, path: rot.yaml, count: 3}"},
+        {"flapwise: {source: analytic, count: 3}", "flapwise: {source: file, path: rot.yaml, count: 3}"},
+        {"torsion: {source: analytic, count: 1}", "torsion: {source: file, path: rot.yaml, count: 1, root: ROOT}"}}) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  std::map<std::string, std::map<double, std::array<double, 3>>> errors;
+  for (const std::string root : {"free", "restrained"}) {
+    std::string own = text;
+    own.replace(own.find("ROOT"), 4, root);
+    std::ofstream(dir / (root + ".yaml")) << own;
+    const std::string rec = cli + " reconstruct --config " + path((root + ".yaml").c_str()) + " --strains " + path("s.csv") +
+                            " -o " + path((root + ".csv").c_str()) + quiet;
+    ASSERT_EQ(std::system(rec.c_str()), 0) << rec;
+    errors[root] = peak_relative_errors(read_shape_csv(dir / "t.csv"), read_shape_csv(dir / (root + ".csv")));
+  }
+  ASSERT_EQ(errors["restrained"].size(), 6u);  // five stations and the tip
+  for (const auto& [xi, e] : errors["restrained"]) {
+    EXPECT_LT(e[0], 0.05) << "lag at xi = " << xi;
+    EXPECT_LT(e[1], 0.05) << "flap at xi = " << xi;
+    EXPECT_LT(e[2], 0.05) << "twist at xi = " << xi << " (free root: " << errors["free"][xi][2] << ")";
+  }
+  EXPECT_GT(errors["free"].at(0.2)[2], 0.08);
   fs::remove_all(dir);
 }
 

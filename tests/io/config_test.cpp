@@ -436,6 +436,52 @@ TEST(ConfigSections, Errors) {
             "counter-clockwise)} or {id, kind, eta, zeta, tangent} on a polygon section");
 }
 
+// `root: restrained`: the torsion shapes with the clamp's warping held (WarpingRestrainedTorsion),
+// k = sqrt(G J / (E Gamma)) from the config's own section analysis; a circle, which does not
+// warp, is left as it is; the key is refused elsewhere and without what it needs.
+TEST(ConfigForms, TorsionRootRestrainedTakesKFromTheSectionAnalysis) {
+  std::string yaml = on_section("  type: rectangle\n  width: 0.1\n  thickness: 0.01\n",
+                                {"{id: sg1, kind: rosette, side: top}", "{id: sg2, kind: rosette, side: right}",
+                                 "{id: fo1, kind: fbg, side: bottom, offset: 0.01}"});
+  yaml = with("torsion: {source: analytic, count: 5}", "torsion: {source: analytic, count: 2, static: 1, root: restrained}",
+              yaml);
+  const Config c = parse_config(yaml);
+  EXPECT_TRUE(c.torsion.restrained_root);
+  const ModeSets sets = make_modes(c);
+  const auto* restrained = dynamic_cast<const WarpingRestrainedTorsion*>(sets.torsion.get());
+  ASSERT_NE(restrained, nullptr) << sets.torsion->describe();
+  const SectionAnalysis& s = dynamic_cast<const AnalysedSection&>(*c.section).analysis();
+  const double k = std::sqrt(26.9e9 * s.torsion_constant() / (71.7e9 * s.warping_constant()));
+  EXPECT_NEAR(restrained->decay_rate(), k, 1e-9 * k);
+  // The thin-strip estimate: J = b t^3 / 3 (1 - 0.63 t / b), Gamma = b^3 t^3 / 144.
+  const double thin = std::sqrt(26.9e9 * (0.1 * 1e-6 / 3 * (1 - 0.063)) / (71.7e9 * 1e-3 * 1e-6 / 144));
+  EXPECT_NEAR(k, thin, 0.1 * thin);
+  Eigen::VectorXd n(3), dn(3);
+  sets.torsion->evaluate(0.0, 0, n);
+  sets.torsion->evaluate(0.0, 1, dn);
+  EXPECT_LT(n.cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT(dn.cwiseAbs().maxCoeff(), 1e-12);
+  sets.torsion->evaluate(0.91, 0, n);
+  EXPECT_NEAR(n[0], 1.0 - 1.0 / (k * 0.91), 1e-12);  // the tip-torque shape, less n'(0) / k
+  EXPECT_NE(sets.torsion->describe().find("root warping restrained"), std::string::npos);
+  EXPECT_EQ(sets.flapwise->describe(), "analytic cantilever bending, 5 modes");
+
+  const Config circle = parse_config(with("torsion: {source: analytic, count: 5}", "torsion: {count: 5, root: restrained}"));
+  EXPECT_EQ(make_modes(circle).torsion->describe(), "analytic cantilever torsion, 5 modes") << "a circle does not warp";
+  EXPECT_EQ(make_modes(parse_config(with("torsion: {source: analytic, count: 5}", "torsion: {count: 5, root: free}")))
+                .torsion->describe(),
+            "analytic cantilever torsion, 5 modes");
+
+  EXPECT_EQ(error_of(with("flapwise: {source: analytic, count: 5}", "flapwise: {count: 5, root: restrained}")),
+            "test.yaml:15: modes.flapwise.root: root is only read for torsion; expected no root: key for bending modes");
+  EXPECT_NE(error_of(with("torsion: {source: analytic, count: 5}", "torsion: {count: 5, root: clamped}"))
+                .find("test.yaml:16: modes.torsion.root"),
+            std::string::npos);
+  const Config no_material = parse_config(with("material: {E: 71.7e9, G: 26.9e9}\n", "", yaml));
+  EXPECT_NE(config_error([&] { make_modes(no_material); }).find("modes.torsion.root: restrained needs the section analysis"),
+            std::string::npos);
+}
+
 TEST(ConfigForms, StaticLoadShapesBeforeTheVibrationModes) {
   std::string yaml = with("torsion: {source: analytic, count: 5}", "torsion: {source: analytic, count: 3, static: 1}");
   yaml = with("flapwise: {source: analytic, count: 5}", "flapwise: {static: 2}", yaml);

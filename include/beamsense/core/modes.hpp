@@ -103,6 +103,30 @@ class CantileverStaticShapes final : public ModeSet {
   Kind kind_;
 };
 
+/// Torsion shape functions whose root cannot warp (a clamp, Vlasov torsion), made from shapes
+/// that let it warp freely (Saint-Venant: the analytic modes and static shapes):
+/// n_r(x) = n(x) - n'(0) (1 - e^(-k x)) / k, so n_r(0) = 0 and n_r'(0) = 0, and
+/// n_r' = n' - n'(0) e^(-k x) departs from n' only within a few 1/k of the root: the boundary
+/// layer of G J phi' - E Gamma phi''' = T, with k = sqrt(G J / (E Gamma)) [1/m]. Beyond it the
+/// twist is n - n'(0)/k: the twist a free-warping shape over-counts at the clamp. For a tip
+/// torque (n = x / L) this is Vlasov's solution to within e^(-k L) (docs/method.md "Warping
+/// restraint at the root"). The shapes are not renormalised: n_r(L) = 1 - n'(0)/k.
+class WarpingRestrainedTorsion final : public ModeSet {
+ public:
+  /// @throws InputError for a null set or k not positive and finite
+  WarpingRestrainedTorsion(std::shared_ptr<const ModeSet> free_warping, double k);
+  int count() const override { return free_->count(); }
+  void evaluate(double xi, int derivative, Eigen::Ref<Eigen::VectorXd> out) const override;
+  std::string describe() const override;
+  std::vector<double> frequencies_hz() const override { return free_->frequencies_hz(); }
+  double decay_rate() const { return k_; }  ///< k [1/m]
+
+ private:
+  std::shared_ptr<const ModeSet> free_;
+  double k_;
+  Eigen::VectorXd root_slope_;  // n'(0) per shape
+};
+
 /// Several mode sets of one direction used as one, in the order given (e.g. static load shapes,
 /// then vibration modes): mode i of the second set is mode count(first) + i.
 class ConcatenatedModes final : public ModeSet {

@@ -31,6 +31,9 @@ struct ModeSource {
   /// `static`: static load shapes of the cantilever (CantileverStaticShapes), placed before the
   /// `count` modes; 0 for none. (Last, so that aggregate initialisers written before it stay valid.)
   int static_shapes = 0;
+  /// torsion `root: restrained`: the clamp holds the root section's warping, so the shapes are
+  /// WarpingRestrainedTorsion of the free-warping ones (k from the section analysis); default free.
+  bool restrained_root = false;
 };
 
 /// Where a config section's properties and torsion coefficients come from (`section.coefficients`).
