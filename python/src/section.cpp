@@ -538,6 +538,9 @@ void init_section(py::module_& m) {
       .def("torsion_constant", &SectionAnalysis::torsion_constant,
            "[m^4] Saint-Venant torsion constant J = int (eta^2 + zeta^2 + eta w_,zeta - zeta w_,eta) dA "
            "(G J = torsional stiffness)")
+      .def("warping_constant", &SectionAnalysis::warping_constant,
+           "[m^6] warping constant Gamma = int w^2 dA of warping() (Vlasov: E Gamma resists non-uniform warping; "
+           "0 for a circle, b^3 t^3 / 144 for a thin strip)")
       .def("shear_centre", &SectionAnalysis::shear_centre,
            "[m] shear centre (eta_s, zeta_s), a 2-array, in Trefftz's definition (the pole of the warping function "
            "orthogonal to eta and zeta; independent of Poisson's ratio)")

@@ -103,6 +103,8 @@ def test_ellipse_polygon_warping_and_torsion_constant():
     # gamma = grad w + (-zeta, eta) with grad w = (-k zeta, -k eta)
     np.testing.assert_allclose(f["torsion_shear_strain"][:, 0], -(1 + k) * zeta, atol=2e-3 * a)
     np.testing.assert_allclose(f["torsion_shear_strain"][:, 1], (1 - k) * eta, atol=2e-3 * a)
+    # Gamma = int w^2 dA = k^2 int eta^2 zeta^2 dA = k^2 pi a^3 b^3 / 24
+    assert rel(s.warping_constant(), k**2 * math.pi * a**3 * b**3 / 24) < 5e-3
 
 
 # ---- shear centre -------------------------------------------------------------------------------
