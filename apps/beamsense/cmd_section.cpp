@@ -171,6 +171,8 @@ void print_properties(const SectionAnalysis& a, const std::optional<SectionPrope
       {"I_2", "m^4", pa.moment_2, c_I2, L4, "principal moment about the centroid, along axis 2"},
       {"J", "m^4", a.torsion_constant(), opt(&SectionProperties::torsion_constant), L4,
        "Saint-Venant torsion constant (G J: torsional stiffness)"},
+      {"Gamma", "m^6", a.warping_constant(), std::nullopt, L4 * A,
+       "warping constant int w^2 dA (E Gamma resists warping at a clamp: modes.torsion.root)"},
       {"eta_s", "m", sc.x(), std::nullopt, L, "shear centre (Trefftz)"},
       {"zeta_s", "m", sc.y(), std::nullopt, L, "shear centre (Trefftz)"},
       {"eta_f", "m", fc.x(), std::nullopt, L, "flexural centre (" + nu_text + ")"},
