@@ -99,6 +99,19 @@ int main(int argc, char** argv) {
   const std::string rt_priority = arg(argc, argv, "--rt-priority", "");
   const std::string cpus = arg(argc, argv, "--cpus", "");
   std::string driver_cpus;  // with --cpus: where the senders and the collector run
+  CpuPlacement driver_placement;
+  if (!cpus.empty()) {  // checked before serve starts
+    try {
+      driver_placement = plan_cpu_placement(parse_cpu_list(cpus), allowed_cpus());
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "service_bench: {}\n", e.what());
+      return 2;
+    }
+    if (driver_placement.others.empty()) {
+      fmt::print(stderr, "service_bench: --cpus {}: no other CPU is left for the senders and the collector\n", cpus);
+      return 2;
+    }
+  }
   const auto flag = [&](const std::string& name) {
     for (int i = 1; i < argc; ++i)
       if (argv[i] == name) return true;
@@ -187,18 +200,14 @@ int main(int argc, char** argv) {
   if (!cpus.empty()) {
     // After the spawn (serve needs the whole set to place itself): the collector and the
     // senders started below inherit this thread's CPUs.
-    CpuPlacement placement;
-    try {
-      placement = plan_cpu_placement(parse_cpu_list(cpus), allowed_cpus());
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "service_bench: {}\n", e.what());
+    if (const std::string why = pin_this_thread(driver_placement.others); !why.empty()) {
+      fmt::print(stderr, "service_bench: --cpus {}: cannot move the senders to CPU {}: {}\n", cpus,
+                 format_cpu_list(driver_placement.others), why);
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, nullptr, 0);
       return 2;
     }
-    if (placement.others.empty() || !pin_this_thread(placement.others).empty()) {
-      fmt::print(stderr, "service_bench: --cpus {}: no other CPU left for the senders\n", cpus);
-      return 2;
-    }
-    driver_cpus = format_cpu_list(placement.others);
+    driver_cpus = format_cpu_list(driver_placement.others);
   }
   if (transport == "udp") std::this_thread::sleep_for(std::chrono::milliseconds(500));
 

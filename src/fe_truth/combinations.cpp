@@ -25,6 +25,26 @@ ExtractedModes fe_shape_functions(const Config& config, const FeCantilever& fe, 
   return extract_modes(read_frd(run.frd), x);
 }
 
+Config config_with_fe_modes(const Config& config, const ExtractedModes& modes, int modal_count,
+                            const std::filesystem::path& modes_file) {
+  Config f = config;
+  const std::pair<ModeDirection, ModeSource*> wanted[] = {{ModeDirection::chordwise, &f.chordwise},
+                                                          {ModeDirection::flapwise, &f.flapwise},
+                                                          {ModeDirection::torsion, &f.torsion}};
+  for (const auto& [direction, source] : wanted) {
+    int have = 0;
+    for (const ExtractedMode& m : modes.modes) have += m.direction == direction ? 1 : 0;
+    if (source->count > have)
+      throw InputError(fmt::format("the modal analysis of {} modes gave {} {} modes, the config asks for {}: raise "
+                                   "--modal-count (or 0 for the config's modes only)",
+                                   modal_count, have, to_string(direction), source->count));
+    source->kind = ModeSource::Kind::file;
+    source->path = std::filesystem::absolute(modes_file);
+  }
+  f.torsion.restrained_root = false;  // the FE's own modes have the clamp's warping restraint already
+  return f;
+}
+
 Combinations make_combinations(const Config& config, const FeCantilever& fe, const CombinationOptions& options,
                                const std::vector<double>& at, const std::filesystem::path& modes_file) {
   Combinations out;
@@ -43,21 +63,7 @@ Combinations make_combinations(const Config& config, const FeCantilever& fe, con
   write_modes_yaml(modes_file, modes,
                    fmt::format("CalculiX C3D20R modal analysis ({} modes) of {} ({} nodes), beamsense fe",
                                options.modal_count, config.source, fe.mesh().nodes.size()));
-  Config f = config;
-  const std::pair<ModeDirection, ModeSource*> wanted[] = {{ModeDirection::chordwise, &f.chordwise},
-                                                          {ModeDirection::flapwise, &f.flapwise},
-                                                          {ModeDirection::torsion, &f.torsion}};
-  for (const auto& [direction, source] : wanted) {
-    int have = 0;
-    for (const ExtractedMode& m : modes.modes) have += m.direction == direction ? 1 : 0;
-    if (source->count > have)
-      throw InputError(fmt::format("the modal analysis of {} modes gave {} {} modes, the config asks for {}: raise "
-                                   "--modal-count (or 0 for the config's modes only)",
-                                   options.modal_count, have, to_string(direction), source->count));
-    source->kind = ModeSource::Kind::file;
-    source->path = std::filesystem::absolute(modes_file);
-  }
-  add("fe", f);
+  add("fe", config_with_fe_modes(config, modes, options.modal_count, modes_file));
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <sched.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <sys/stat.h>
 #include <mutex>
@@ -322,12 +323,13 @@ namespace {
 
 /// The frame thread's name (top -H, /proc) and its CPUs (ServiceOptions::cpus), or a note why not.
 void place_frame_thread(const char* name, const std::vector<int>& cpus, std::mutex& mutex, RunResult& result) {
-  pthread_setname_np(pthread_self(), name);
-  if (cpus.empty()) return;
-  if (const std::string why = pin_this_thread(cpus); !why.empty()) {
-    const std::lock_guard<std::mutex> lock(mutex);
-    result.notes.push_back(fmt::format("{}: could not run on CPUs {} ({})", name, format_cpu_list(cpus), why));
+  if (!cpus.empty()) {
+    if (const std::string why = pin_this_thread(cpus); !why.empty()) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      result.notes.push_back(fmt::format("{}: could not run on CPUs {} ({})", name, format_cpu_list(cpus), why));
+    }
   }
+  pthread_setname_np(pthread_self(), name);  // after the pinning: a thread seen by this name is placed
 }
 
 /// SCHED_FIFO for the calling thread, or a note why not.

@@ -1,4 +1,5 @@
 // Shape functions: analytic cantilever bending/torsion and tabulated modes.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -245,8 +246,8 @@ TEST(ConcatenatedModes, PartsInOrder) {
 // cantilever clamped against warping at 0 and free at L (G J phi' - E Gamma phi''' = T,
 // phi(0) = phi'(0) = 0, phi''(L) = 0):
 //   phi(x) = (T / GJ) [x - (sinh kL - sinh k(L - x)) / (k cosh kL)],
-// independent of the code; with n = x / L the static tip-torque shape, phi L GJ / T = n_r to
-// within e^(-kL). And n_r(0) = n_r'(0) = 0 for every shape, the derivatives by finite differences.
+// independent of the code; with n = x / L the static tip-torque shape, phi GJ / (T L) = n_r to
+// within e^(-kL) / (kL) (checked at kL = 80, and at kL = 3 where the difference shows). And n_r(0) = n_r'(0) = 0 for every shape, the derivatives by finite differences.
 TEST(WarpingRestrainedTorsion, TipTorqueIsVlasovsSolutionAndTheRootCannotTurnOrWarp) {
   const double L = 2.0, k = 40.0;
   const auto tip_torque = std::make_shared<const CantileverStaticShapes>(L, 1, CantileverStaticShapes::Kind::torsion);
@@ -259,6 +260,20 @@ TEST(WarpingRestrainedTorsion, TipTorqueIsVlasovsSolutionAndTheRootCannotTurnOrW
     const double vlasov_rate = (1.0 - std::cosh(k * (L - x)) / std::cosh(k * L)) / L;
     restrained.evaluate(x, 1, n);
     EXPECT_NEAR(n[0], vlasov_rate, 1e-12) << "x = " << x;
+  }
+  // A short boundary layer's end: at kL = 3 the free end's bimoment condition shows, by at
+  // most e^(-kL) / (kL) of the tip twist.
+  {
+    const double k3 = 3.0 / L;
+    const WarpingRestrainedTorsion short_layer(tip_torque, k3);
+    double worst = 0.0;
+    for (double x = 0.0; x <= L; x += L / 50) {
+      const double vlasov = (x - (std::sinh(k3 * L) - std::sinh(k3 * (L - x))) / (k3 * std::cosh(k3 * L))) / L;
+      short_layer.evaluate(x, 0, n);
+      worst = std::max(worst, std::abs(n[0] - vlasov));
+    }
+    EXPECT_GT(worst, 1e-4);                            // not Vlasov's exactly ...
+    EXPECT_LT(worst, std::exp(-k3 * L) / (k3 * L));  // ... but within e^(-kL) / (kL)
   }
   // Far from the root the twist is the free shape's less n'(0) / k: 1/(kL) = 1.25 % of the tip's.
   restrained.evaluate(L, 0, n);

@@ -44,6 +44,13 @@ struct Combinations {
   double modal_seconds = 0.0;                     ///< ccx's time for the modal run (0 without)
 };
 
+/// The config with every direction's modes taken from `modes_file` (the FE-extracted `modes`
+/// written there), the same counts and static shapes; the torsion root free (the FE modes carry
+/// the clamp's warping restraint already, so `root: restrained` would count it twice).
+/// @throws InputError when `modes` has fewer modes of a direction than the config asks for
+Config config_with_fe_modes(const Config& config, const ExtractedModes& modes, int modal_count,
+                            const std::filesystem::path& modes_file);
+
 /// Builds {config modes, FE modes} x {small-slope, exact} for output points `at` (besides the
 /// config's); the FE modes are written to `modes_file`.
 /// @throws InputError when the modal run has too few modes of a direction the config asks for
