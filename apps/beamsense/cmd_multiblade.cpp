@@ -64,8 +64,6 @@ struct BladeShapes {
 // lines, which the reader skips, would shift these numbers).
 std::int64_t file_row(std::size_t index) { return static_cast<std::int64_t>(index) + 2; }
 
-bool same(double a, double b) { return a == b || std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
-
 BladeShapes frames_of(const std::string& path, const ShapeCsv& csv) {
   BladeShapes s;
   const auto& rows = csv.rows;

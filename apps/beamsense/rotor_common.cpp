@@ -1,6 +1,5 @@
 #include "rotor_common.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -92,7 +91,7 @@ Eigen::VectorXd read_azimuth(const std::string& path, const std::vector<double>&
       throw CsvError(fmt::format("{}:{}: more rows than the {} frames of {}; expected one row per frame", path,
                                  reader.row(), times.size(), timed),
                      path, static_cast<int>(reader.row()));
-    if (!(t == times[f] || std::abs(t - times[f]) <= 1e-12 * std::max(std::abs(t), std::abs(times[f]))))
+    if (!same(t, times[f]))
       throw CsvError(fmt::format("{}:{}: time {} where frame {} of {} is at {}; expected the same times", path,
                                  reader.row(), t, f + 1, timed, times[f]),
                      path, static_cast<int>(reader.row()));

@@ -4,6 +4,8 @@
 /// `rotor:` and `blade_properties:` blocks as plain data (it may use core only) and the rotor
 /// layer knows nothing of configs, so the conversion lives here, beside its two users
 /// (`modes rotating`, `multiblade`), with the azimuth CSV reader of `multiblade` and `replay`.
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +30,10 @@ RotorState rotor_state_of(const Config& config);
 /// rotor_state_of, with the rotor speed of `--omega` when given.
 /// @throws InputError for a given omega that is not a finite number >= 0
 RotorState rotor_state_with(const Config& config, const std::optional<double>& omega);
+
+/// Two times or span positions of the rotor's files are the same: equal to 1e-12 relative
+/// (as shortest round-trip numbers written by different programs may differ in the last digit).
+inline bool same(double a, double b) { return a == b || std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
 
 /// Blade 1's azimuth [rad] per frame from a `time,azimuth` CSV with one row per frame at
 /// `times` (those of the file `timed`, named in messages), finite; with `unwrap`, a step of

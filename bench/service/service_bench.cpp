@@ -98,8 +98,7 @@ int main(int argc, char** argv) {
   std::string cli = arg(argc, argv, "--cli", (fs::read_symlink("/proc/self/exe").parent_path() / "beamsense").string());
   const std::string rt_priority = arg(argc, argv, "--rt-priority", "");
   const std::string cpus = arg(argc, argv, "--cpus", "");
-  std::string driver_cpus;  // with --cpus: where the senders and the collector run
-  CpuPlacement driver_placement;
+  CpuPlacement driver_placement;  // with --cpus: others is where the senders and the collector run
   if (!cpus.empty()) {  // checked before serve starts
     try {
       driver_placement = plan_cpu_placement(parse_cpu_list(cpus), allowed_cpus());
@@ -207,7 +206,6 @@ int main(int argc, char** argv) {
       ::waitpid(pid, nullptr, 0);
       return 2;
     }
-    driver_cpus = format_cpu_list(driver_placement.others);
   }
   if (transport == "udp") std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
@@ -360,7 +358,7 @@ int main(int argc, char** argv) {
   fmt::print("service_bench: {} blades x {:.0f} Hz for {:.0f} s over {} loopback{}{}{}{}, log{}, {} cores, load average {:.1f}\n",
              blades, rate, seconds, transport, rt_priority.empty() ? "" : ", serve SCHED_FIFO " + rt_priority,
              event_loop ? ", --event-loop" : ", a thread per blade", busy_poll ? " --busy-poll" : "",
-             cpus.empty() ? "" : fmt::format(", --cpus {} (senders and collector on CPU {})", cpus, driver_cpus),
+             cpus.empty() ? "" : fmt::format(", --cpus {} (senders and collector on CPU {})", cpus, format_cpu_list(driver_placement.others)),
              live_view ? " and live view" : "", std::thread::hardware_concurrency(), load[0]);
   fmt::print("{:<8} {:>9} {:>9} {:>9} {:>6} {:>5} {:>5} {:>9} {:>9} {:>9} {:>12}\n", "blade", "sent", "solved",
              "output", "drops", "bad", "late", "p50 [us]", "p99 [us]", "max [us]", "sender lag");
