@@ -232,7 +232,7 @@ def test_options_and_keywords():
     assert s2.poisson_ratio == 0.1 and s2.mesh.n_elements > n
     assert beamsense.mesh_section(shape, beamsense.MeshOptions(size=0.005)).n_elements == n
     assert beamsense.mesh_section(shape, size=0.0025).n_elements == s2.mesh.n_elements
-    assert beamsense.default_mesh_size(shape) == pytest.approx(0.02 / 8)
+    assert beamsense.default_mesh_size(shape) == pytest.approx(0.02 / 16)
     assert "RectangleShape(width=0.04, thickness=0.02)" == repr(shape)
 
 

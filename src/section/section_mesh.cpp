@@ -651,7 +651,9 @@ double default_mesh_size(const SectionShape& shape) {
       Overloaded{
           [](const CircleShape& s) { return s.diameter / 24; },
           [](const HollowCircleShape& s) { return 0.5 * (s.outer_diameter - s.inner_diameter) / 3; },
-          [](const RectangleShape& s) { return std::min(s.width, s.thickness) / 8; },
+          // min/16, not /8: g at the middle of the short side (a side rosette) is 0.7 % high at
+          // /8 and 0.18 % at /16 (docs/section.md), enough to put Princeton's twist over 3 %.
+          [](const RectangleShape& s) { return std::min(s.width, s.thickness) / 16; },
           [](const BoxShape& s) { return std::min({s.width, s.height}) / 24; },
           [](const NacaShape& s) { return s.chord / 60; },
           [](const PolygonShape& s) {

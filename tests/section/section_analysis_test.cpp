@@ -194,6 +194,19 @@ TEST(SectionAnalysis, RectangleSurfaceShearMatchesTheSeriesOfGeometry) {
   EXPECT_GT(g, 0.9 * T);  // close to the full thickness (CONVENTIONS.md)
 }
 
+TEST(SectionAnalysis, DefaultMeshReadsTheShortSideWithinAQuarterPercent) {
+  // A side rosette (middle of the short side) of the Princeton strip, 12.7 x 3.175 mm, on the
+  // default mesh: its g against the series. At T/8 it was 0.70 % high (docs/section.md).
+  const double W = 0.0127, T = 0.003175;
+  SectionAnalysisOptions o;
+  o.poisson_ratio = 0.3;
+  const SectionAnalysis s(RectangleShape{W, T}, o);
+  const RectangleSection section(W, T);
+  const double ref = section.torsion_coefficient(W / 2, 0.0, 0.0, 1.0);
+  const double g = s.surface_coefficients(W / 2, 0.0, 0.0, 1.0, 1.0).g;
+  EXPECT_LT(std::abs(rel(g, ref)), 2.5e-3) << "g " << g << " series " << ref;
+}
+
 TEST(SectionAnalysis, EllipseWarpingAndSurfaceShear) {
   // Saint-Venant: J = pi a^3 b^3/(a^2 + b^2), w = -(a^2 - b^2)/(a^2 + b^2) eta zeta,
   // g at the end of the minor axis = 2 a^2 b / (a^2 + b^2). A polygon, meshed by Delaunay.

@@ -95,7 +95,7 @@ TEST(SectionMesh, NacaAirfoilMeshIsValid) {
 TEST(SectionMesh, DefaultSize) {
   EXPECT_DOUBLE_EQ(default_mesh_size(CircleShape{0.24}), 0.01);
   const SectionMesh m = mesh_section(RectangleShape{0.08, 0.08});
-  EXPECT_EQ(m.elements.size(), 2u * 8 * 8);
+  EXPECT_EQ(m.elements.size(), 2u * 16 * 16);  // min side / 16
 }
 
 namespace beamsense {
