@@ -572,6 +572,41 @@ TEST(FeRun, SmallCantileverMatchesBeamTheory) {
   fs::remove_all(dir);
 }
 
+TEST(FeRun, RectanglePresetsReadTheSideRosetteUnderTorsion) {
+  // A tip torque on the Princeton strip: the rosettes' ccx shear strain at mid-span against
+  // g (Saint-Venant series) times the solid's own twist rate. The side rosette (middle of the
+  // short side) is where ccx's nodal strain converges slowly: the fine preset (16 x 4) reads
+  // +0.9 %, the medium (5 x 2) -1.8 % (docs/fe-truth.md). Before 2026-12-25 the fine preset
+  // had 3 elements through the thickness, the sensor on a mid-side node, and read -11 %.
+  if (!have_ccx()) GTEST_SKIP() << "ccx not installed";
+  const auto section = std::make_shared<RectangleSection>(kW, kT);
+  const SectionPoint top = section->on_side(RectangleSection::Side::top, 0.0);
+  const SectionPoint side = section->on_side(RectangleSection::Side::right, 0.0);
+  const double E = 71.7e9, G = 26.9e9, nu = E / (2 * G) - 1;
+  struct Level { MeshDensity density; double side_tolerance; };
+  for (const Level& level : {Level{MeshDensity::medium, 0.03}, Level{MeshDensity::fine, 0.015}}) {
+    const MeshSpec spec = mesh_preset(*section, level.density);
+    EXPECT_EQ(spec.across_b % 2, 0) << "an odd count puts a mid-height sensor on a mid-side node";
+    const fs::path dir = scratch("side-rosette");
+    SensorLayout layout;
+    layout.stations.push_back(Station{0.25, {Sensor{"top", SensorKind::rosette, top}, Sensor{"side", SensorKind::rosette, side}}});
+    const FeCantilever fe(Beam{kL, {}}, section, layout, {0.2, 0.3}, FeMaterial{E, nu, 2810}, spec, dir);
+    FeCase load;
+    load.nlgeom = false;
+    load.load = TipLoad{0.0, 0.0, 0.5};
+    const FeRun run = fe.run(load, "torque");
+    const auto truth = fe.truth(run.displacement.front());
+    const double rate = (truth[1].phi - truth[0].phi) / 0.1;
+    const Eigen::VectorXd e = fe.strains(run, 0, false);  // top axial, top shear, side axial, side shear
+    ASSERT_EQ(e.size(), 4);
+    std::cout << "preset " << spec.across_a << " x " << spec.across_b << ": top " << e[1] / (top.g * rate)
+              << ", side " << e[3] / (side.g * rate) << "\n";
+    EXPECT_NEAR(e[1] / (top.g * rate), 1.0, 0.005);
+    EXPECT_NEAR(e[3] / (side.g * rate), 1.0, level.side_tolerance);
+    fs::remove_all(dir);
+  }
+}
+
 TEST(FeRun, TubeAndBoxTwistAsTheirTorsionConstantsSay) {
   // A tip torque on a thin tube (no warping) and on a square box with equal walls (no warping
   // either, Bredt): the twist rate between two sections away from the ends against T / (G J),
@@ -719,6 +754,37 @@ TEST(FeCli, PrincetonTableHasEveryCombinationAndMeetsTheTarget) {
       EXPECT_GT(err, 0.03) << r.modes << ": the small-slope mapping overshoots a 39 % deflection";
   }
   EXPECT_EQ(checked, 2 * 2 * 4);
+  fs::remove_all(dir);
+}
+
+TEST(FeCli, PrincetonCoupledTwistAtStationFiveWithinThreePercent) {
+  // Issue 9's Princeton target where the twist is largest at 8.896 N (30 and 60 deg: -1.33 and
+  // -1.24 deg, from the bending-torsion coupling): station 5 within 3 % with exact kinematics,
+  // analytic and FE-extracted modes. The FE modes read 3.00 and 3.02 % with the section's
+  // former default mesh (g of the side rosette 0.7 % high); 2.83 and 2.86 % since.
+  if (!have_ccx()) GTEST_SKIP() << "ccx not installed";
+  const fs::path dir = scratch("princeton-twist");
+  const std::string cfg = BEAMSENSE_SOURCE_DIR "/examples/princeton-beam.yaml";
+  const std::string cmd = std::string(BEAMSENSE_CLI) + " fe princeton --config " + cfg +
+                          " --mesh medium --forces 8.896 --angle-step 30 --out-dir " + dir.string() + " > " +
+                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(dir / "princeton.csv");
+  std::string line;
+  std::getline(in, line);
+  int checked = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_EQ(f.size(), 15u) << line;
+    const double angle = std::stod(f[1]), phi_fe = std::stod(f[9]), phi_rec = std::stod(f[13]);
+    if (f[3] != "exact" || f[4] != "5" || (angle != 30.0 && angle != 60.0)) continue;
+    ASSERT_GT(std::abs(phi_fe) * 180 / std::numbers::pi, 1.0) << line;  // the relative criterion applies
+    EXPECT_LT(std::abs(phi_rec - phi_fe) / std::abs(phi_fe), 0.03) << f[2] << " modes, angle " << angle;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 2);  // 2 angles x {analytic, fe}
   fs::remove_all(dir);
 }
 
