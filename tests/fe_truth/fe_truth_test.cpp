@@ -713,6 +713,34 @@ TEST(FeCli, StaticWritesCsvsThatReconstructReads) {
   fs::remove_all(dir);
 }
 
+/// Runs `fe princeton` on the example with `args` into a fresh scratch directory `name` and
+/// returns the cells of princeton.csv, a row each (header checked, 15 columns).
+std::vector<std::vector<std::string>> princeton_rows(const std::string& name, const std::string& args) {
+  const fs::path dir = scratch(name);
+  const std::string cmd = std::string(BEAMSENSE_CLI) + " fe princeton --config " BEAMSENSE_SOURCE_DIR
+                          "/examples/princeton-beam.yaml " + args + " --out-dir " + dir.string() + " > " +
+                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  if (std::system(cmd.c_str()) != 0) {
+    ADD_FAILURE() << cmd;
+    return {};
+  }
+  EXPECT_TRUE(fs::exists(dir / "fe-modes.yaml"));
+  std::ifstream in(dir / "princeton.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("force,angle_deg,modes,kinematics,point,xi,", 0), 0u) << line;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    EXPECT_EQ(f.size(), 15u) << line;
+    if (f.size() == 15u) rows.push_back(std::move(f));
+  }
+  fs::remove_all(dir);
+  return rows;
+}
+
 // The Princeton target on the default (medium) mesh, two NLGEOM runs and one modal
 // run (about 10 s): P = 13.345 N at 0 and 90 deg, exact kinematics within 1 % at stations
 // 2-5 with the analytic and with the FE-extracted modes, small-slope several per cent off at
@@ -720,29 +748,13 @@ TEST(FeCli, StaticWritesCsvsThatReconstructReads) {
 // chordwise modes are 1.2-1.9 % off at 0 deg: the mesh limits the extraction.)
 TEST(FeCli, PrincetonTableHasEveryCombinationAndMeetsTheTarget) {
   if (!have_ccx()) GTEST_SKIP() << "ccx not installed";
-  const fs::path dir = scratch("princeton");
-  const std::string cfg = BEAMSENSE_SOURCE_DIR "/examples/princeton-beam.yaml";
-  const std::string cmd = std::string(BEAMSENSE_CLI) + " fe princeton --config " + cfg +
-                          " --mesh medium --forces 13.345 --angle-step 90 --out-dir " + dir.string() + " > " +
-                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  EXPECT_TRUE(fs::exists(dir / "fe-modes.yaml"));
-  std::ifstream in(dir / "princeton.csv");
-  std::string line;
-  std::getline(in, line);
-  ASSERT_EQ(line.rfind("force,angle_deg,modes,kinematics,point,xi,", 0), 0u) << line;
   struct Row { double angle; std::string modes, kinematics; int point; double v_fe, w_fe, v_rec, w_rec; };
   std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_EQ(f.size(), 15u) << line;
+  for (const auto& f : princeton_rows("princeton", "--mesh medium --forces 13.345 --angle-step 90"))
     rows.push_back({std::stod(f[1]), f[2], f[3], std::stoi(f[4]), std::stod(f[7]), std::stod(f[8]), std::stod(f[11]),
                     std::stod(f[12])});
-  }
-  ASSERT_EQ(rows.size(), 2u * 4u * 6u);  // 2 angles x {analytic, fe} x {small_slope, exact} x 6 points
-  int checked = 0;
+  ASSERT_EQ(rows.size(), 2u * 4u * 6u);  // 2 angles x {analytic, fe} x {small-slope, exact} x 6 points
+  int checked = 0, overshoots = 0;
   for (const Row& r : rows) {
     const double d = std::hypot(r.v_fe, r.w_fe);
     const double err = std::hypot(r.v_rec - r.v_fe, r.w_rec - r.w_fe) / d;
@@ -750,11 +762,13 @@ TEST(FeCli, PrincetonTableHasEveryCombinationAndMeetsTheTarget) {
       EXPECT_LT(err, 0.01) << r.modes << " angle " << r.angle << " station " << r.point;
       ++checked;
     }
-    if (r.kinematics == "small_slope" && r.point == 5 && r.angle == 90.0)
+    if (r.kinematics == "small-slope" && r.point == 5 && r.angle == 90.0) {
       EXPECT_GT(err, 0.03) << r.modes << ": the small-slope mapping overshoots a 39 % deflection";
+      ++overshoots;  // the CSV spells it small-slope: this check had never run when it read small_slope
+    }
   }
   EXPECT_EQ(checked, 2 * 2 * 4);
-  fs::remove_all(dir);
+  EXPECT_EQ(overshoots, 2);
 }
 
 TEST(FeCli, PrincetonCoupledTwistAtStationFiveWithinThreePercent) {
@@ -763,29 +777,15 @@ TEST(FeCli, PrincetonCoupledTwistAtStationFiveWithinThreePercent) {
   // analytic and FE-extracted modes. The FE modes read 3.00 and 3.02 % with the section's
   // former default mesh (g of the side rosette 0.7 % high); 2.83 and 2.86 % since.
   if (!have_ccx()) GTEST_SKIP() << "ccx not installed";
-  const fs::path dir = scratch("princeton-twist");
-  const std::string cfg = BEAMSENSE_SOURCE_DIR "/examples/princeton-beam.yaml";
-  const std::string cmd = std::string(BEAMSENSE_CLI) + " fe princeton --config " + cfg +
-                          " --mesh medium --forces 8.896 --angle-step 30 --out-dir " + dir.string() + " > " +
-                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  std::ifstream in(dir / "princeton.csv");
-  std::string line;
-  std::getline(in, line);
   int checked = 0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_EQ(f.size(), 15u) << line;
+  for (const auto& f : princeton_rows("princeton-twist", "--mesh medium --forces 8.896 --angle-step 30")) {
     const double angle = std::stod(f[1]), phi_fe = std::stod(f[9]), phi_rec = std::stod(f[13]);
     if (f[3] != "exact" || f[4] != "5" || (angle != 30.0 && angle != 60.0)) continue;
-    ASSERT_GT(std::abs(phi_fe) * 180 / std::numbers::pi, 1.0) << line;  // the relative criterion applies
+    ASSERT_GT(std::abs(phi_fe) * 180 / std::numbers::pi, 1.0) << f[0] << " N, " << angle;  // relative criterion
     EXPECT_LT(std::abs(phi_rec - phi_fe) / std::abs(phi_fe), 0.03) << f[2] << " modes, angle " << angle;
     ++checked;
   }
   EXPECT_EQ(checked, 2 * 2);  // 2 angles x {analytic, fe}
-  fs::remove_all(dir);
 }
 
 // The circular-beam target: large load case 2 (tip deflection 46 % of L, with torque),
