@@ -596,9 +596,9 @@ void init_section(py::module_& m) {
       });
 
   m.def("shape_of", &shape_of, py::arg("section"), py::arg("outline_points") = 400,
-        "The shape of a Section of the beam model: a CircleSection or RectangleSection becomes its exact "
-        "CircleShape / RectangleShape, a NacaSection its NacaShape, any other Section the PolygonShape of its "
-        "outline(outline_points). Raises InputError if outline_points < 3 or the outline is not a valid polygon.");
+        "The shape of a Section of the beam model: a CircleSection, RectangleSection, HollowCircleSection, "
+        "BoxSection or PolygonSection becomes its exact shape, a NacaSection its NacaShape, any other Section the "
+        "PolygonShape of its outline(outline_points). Raises InputError if outline_points < 3 or the outline is not a valid polygon.");
   m.def(
       "analyse_section",
       [](const Section& section, const std::optional<SectionAnalysisOptions>& options,

@@ -493,6 +493,19 @@ def test_box_closed_form_is_bredt():
     assert box.on_side("top").g == pytest.approx(J / (2 * a * b * 0.001), rel=1e-14)
 
 
+def test_shape_of_maps_every_section_of_geometry_to_its_exact_shape():
+    tube = beamsense.shape_of(beamsense.HollowCircleSection(0.1, 0.08))
+    assert isinstance(tube, beamsense.HollowCircleShape)
+    assert (tube.outer_diameter, tube.inner_diameter) == (0.1, 0.08)
+    box = beamsense.shape_of(beamsense.BoxSection(0.1, 0.06, 0.002, 0.001))
+    assert isinstance(box, beamsense.BoxShape)
+    assert (box.width, box.height, box.side_wall, box.flange_wall) == (0.1, 0.06, 0.002, 0.001)
+    corners = [(0.01, -0.01), (0.01, 0.01), (-0.01, 0.01), (-0.01, -0.01)]
+    polygon = beamsense.shape_of(beamsense.PolygonSection(corners))
+    assert isinstance(polygon, beamsense.PolygonShape)  # its own vertices, not an outline of 400
+    assert len(polygon.outer) == 4
+
+
 def test_classical_shear_coefficients_ignore_poisson():
     wide = beamsense.SectionAnalysis(beamsense.RectangleShape(width=0.1, thickness=0.01), poisson_ratio=0.3,
                                      mesh_size=0.00125)

@@ -110,6 +110,48 @@ TEST(Solve, TransverseShearForwardInverseAgree) {
   }
 }
 
+// The fixed-point passes contract (docs/method.md "Transverse shear", convergence): the change
+// of gamma_V shrinks by a constant factor per pass, and that factor is proportional to the
+// bending curvature (through the rotation R_b that carries the twist error into gamma_V). So
+// doubling the bending amplitude doubles the factor, and a small one converges fast.
+TEST(Solve, TransverseShearPassesContractByAFactorProportionalToTheCurvature) {
+  const double L = 0.91;
+  const auto factor = [&](double scale, unsigned seed) {
+    ModalField f = random_field(L, 4, 5, 3, seed, scale);
+    SensorLayout layout = irregular_layout(L);
+    add_transverse_shear(layout, f.beam);
+    std::vector<double> change;
+    for (int passes = 1; passes <= 5; ++passes) {
+      ModelOptions opt;
+      opt.kinematics = Kinematics::small_slope;
+      opt.coupling_passes = passes;
+      opt.shear_force_modes = 0;
+      const Model model = build_model(f.beam, layout, f.modes, opt);
+      Eigen::VectorXd ch(model.n_channels);
+      layout_strains(model.layout, [&](double x) { return f.state(x); }, ch);
+      Workspace ws(model);
+      change.push_back(solve(model, ws, ch).coupling_change);
+    }
+    // pass k's change over pass k-1's, for k = 3 ... 5 (pass 1's change is gamma_V itself)
+    std::vector<double> ratio;
+    for (std::size_t k = 2; k < change.size(); ++k) ratio.push_back(change[k] / change[k - 1]);
+    std::cout << "scale " << scale << " seed " << seed << ": changes";
+    for (double c : change) std::cout << " " << c;
+    std::cout << "; ratios";
+    for (double r : ratio) std::cout << " " << r;
+    std::cout << "\n";
+    return ratio;
+  };
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const std::vector<double> small = factor(0.01, seed), large = factor(0.02, seed);
+    for (std::size_t k = 0; k < small.size(); ++k) {
+      EXPECT_LT(large[k], 0.5) << "seed " << seed << ": not a contraction";
+      EXPECT_NEAR(large[k] / small[k], 2.0, 0.6) << "seed " << seed << ", pass " << k + 3;
+    }
+    EXPECT_NEAR(small[2], small[1], 0.3 * small[1]) << "seed " << seed << ": geometric (a constant factor)";
+  }
+}
+
 // shear_force_modes = k: the shear force comes from a k-mode fit of the station curvatures. A field
 // in the span of the lowest k bending modes is still inverted exactly (that fit reproduces its
 // curvature); one with higher modes is not, and k = all is the default's answer.

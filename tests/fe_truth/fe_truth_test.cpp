@@ -822,6 +822,31 @@ TEST(FeCli, CircularLargeLoadCase2WithinTwoPercentOnTheFineMesh) {
   }
   EXPECT_EQ(rows, 4 * 6);
   EXPECT_EQ(checked, 2);
+  // Issue 9's twist target on this case: FE-extracted modes throughout (5 + 5 bending, 3
+  // torsion: 5 extrapolate past the last station, docs/fe-truth.md), exact kinematics, stations
+  // 2-5 within 3 % of the FE twist (measured 0.46, 0.34, 0.29, 1.86 %).
+  std::ifstream example(cfg);
+  std::string text((std::istreambuf_iterator<char>(example)), std::istreambuf_iterator<char>());
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << "the example no longer has: " << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("  chordwise: {source: analytic, count: 5}", "  chordwise: {source: file, path: lc2-fe-modes.yaml, count: 5}");
+  replace("  flapwise: {source: analytic, count: 5}", "  flapwise: {source: file, path: lc2-fe-modes.yaml, count: 5}");
+  replace("  torsion: {source: analytic, count: 2, static: 1}", "  torsion: {source: file, path: lc2-fe-modes.yaml, count: 3}");
+  replace("  kinematics: small_slope", "  kinematics: exact");
+  std::ofstream(dir / "fe.yaml") << text;
+  const std::string rec = std::string(BEAMSENSE_CLI) + " reconstruct --config " + (dir / "fe.yaml").string() +
+                          " --strains " + (dir / "s.csv").string() + " --out " + (dir / "r.csv").string() + " 2>> " +
+                          (dir / "err.txt").string();
+  ASSERT_EQ(std::system(rec.c_str()), 0) << rec;
+  const ShapeCsv truth = read_shape_csv(dir / "t.csv"), r = read_shape_csv(dir / "r.csv");
+  ASSERT_GE(r.rows.size(), 5u);
+  for (std::size_t s = 1; s < 5; ++s) {
+    ASSERT_NEAR(r.rows[s].xi, truth.rows[s].xi, 1e-12);
+    EXPECT_NEAR(r.rows[s].phi / truth.rows[s].phi, 1.0, 0.03) << "station " << s + 1;
+  }
   fs::remove_all(dir);
 }
 
