@@ -1295,6 +1295,74 @@ TEST_F(Cli, SectionOfTheRectangleHasTheSaintVenantGAtTheMiddleOfTheLongSide) {
   EXPECT_NEAR(std::stod(J[2]), std::stod(J[0]) / std::stod(J[1]), 1e-5) << r.out;
 }
 
+// The other section types of the config through `beamsense section`, each against a closed form
+// it does not compute itself: a tube (J = pi (D^4 - d^4) / 32, g = R on the outer wall), a square
+// given as polygon points (Saint-Venant series, Timoshenko & Goodier sec. 109), a thin-walled box
+// (Bredt, O(t/H) off) and a NACA 0012 (the thin-section estimate, 2.25 % high in J: docs/config.md).
+TEST_F(Cli, SectionOfTubeSquarePolygonBoxAndNacaAgainstTheirClosedForms) {
+  const std::string circle = "section:\n  type: circle\n  diameter: 0.0725      # m\n";
+  const std::string sensors =
+      "  - {id: sg1, kind: rosette, angle_deg: 90}     # from +eta toward +zeta\n"
+      "  - {id: sg2, kind: rosette, angle_deg: 210}\n"
+      "  - {id: fo1, kind: fbg, angle_deg: 330}\n";
+  const auto config = [&](const std::string& name, const std::string& section, const std::string& placed) {
+    std::string text = edited_example(circle, section);
+    if (!placed.empty()) {
+      const std::size_t at = text.find(sensors);
+      EXPECT_NE(at, std::string::npos);
+      text.replace(at, sensors.size(), placed);
+    }
+    write_text(path(name + ".yaml"), text);
+    const Result r = run_expect(fmt::format("section --config {}.yaml --csv {}.csv", name, name), 0);
+    const Table t = read_table(path(name + ".csv"));
+    EXPECT_EQ(t.size(), 4u) << name;  // header + 3 sensors
+    return std::pair{r.out, t};
+  };
+  constexpr double pi = 3.14159265358979323846;
+  {
+    const double D = 0.0725, d = 0.06, J = pi * (std::pow(D, 4) - std::pow(d, 4)) / 32;
+    const auto [out, t] = config("tube", "section:\n  type: hollow_circle\n  outer_diameter: 0.0725\n  inner_diameter: 0.06\n", "");
+    EXPECT_NEAR(std::stod(property_row(out, "J")[0]), J, 1e-4 * J) << out;
+    for (std::size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(cell_value(t, i, "g_fe"), D / 2, 1e-6 * D) << t[i][0];
+  }
+  {
+    // A square of side a: J = beta a^4 and g at the middle of a side = a k, both from the series.
+    const double a = 0.02;
+    double beta = 1.0 / 3, sum = 0;
+    for (int n = 1; n < 200; n += 2) {
+      beta -= 64 / (pi * pi * pi * pi * pi) * std::tanh(n * pi / 2) / (n * n * n * n * n);
+      sum += 1.0 / (n * n * std::cosh(n * pi / 2));
+    }
+    const double J = beta * std::pow(a, 4), g = a * (1 - 8 / (pi * pi) * sum);
+    const auto [out, t] = config("square",
+                                 "section:\n  type: polygon\n  points: [[0.01, -0.01], [0.01, 0.01], [-0.01, 0.01], [-0.01, -0.01]]\n",
+                                 "  - {id: sg1, kind: rosette, arc: 0.01}\n  - {id: sg2, kind: rosette, arc: 0.03}\n"
+                                 "  - {id: fo1, kind: fbg, arc: 0.045}\n");
+    EXPECT_NEAR(std::stod(property_row(out, "J")[0]), J, 5e-3 * J) << out;
+    EXPECT_EQ(property_row(out, "J")[1], "-") << "a polygon has no closed form";
+    EXPECT_NEAR(cell_value(t, 1, "g_fe"), g, 5e-3 * g);  // middle of the first side
+    EXPECT_NEAR(cell_value(t, 2, "g_fe"), g, 5e-3 * g);  // middle of the second
+  }
+  {
+    const double W = 0.1, H = 0.06, w = 0.002, Am = (W - w) * (H - w);
+    const double bredt = 4 * Am * Am / (2 * (W - w) / w + 2 * (H - w) / w);
+    const auto [out, t] = config("box", "section:\n  type: box\n  width: 0.1\n  height: 0.06\n  side_wall: 0.002\n  flange_wall: 0.002\n",
+                                 "  - {id: sg1, kind: rosette, side: top}\n  - {id: sg2, kind: rosette, side: right}\n"
+                                 "  - {id: fo1, kind: fbg, side: bottom, offset: 0.02}\n");
+    EXPECT_NEAR(std::stod(property_row(out, "J")[0]), bredt, 0.02 * bredt) << out;
+  }
+  {
+    const auto [out, t] = config("naca", "section:\n  type: naca\n  code: \"0012\"\n  chord: 0.1\n",
+                                 "  - {id: sg1, kind: rosette, chord_fraction: 0.3, surface: upper}\n"
+                                 "  - {id: sg2, kind: rosette, chord_fraction: 0.3, surface: lower}\n"
+                                 "  - {id: fo1, kind: fbg, chord_fraction: 0.6, surface: upper}\n");
+    const double ratio = std::stod(property_row(out, "J")[2]);
+    EXPECT_GT(ratio, 0.96) << out;
+    EXPECT_LT(ratio, 1.0) << out;
+    EXPECT_NEAR(cell_value(t, 1, "g_fe"), cell_value(t, 2, "g_fe"), 1e-9) << "a symmetric airfoil";
+  }
+}
+
 TEST_F(Cli, SectionWithClosedFormCoefficientsStillAnalysesAndPrintsTheRatio) {
   write_text(path("closed.yaml"), edited_example("  diameter: 0.0725", "  diameter: 0.0725\n  coefficients: closed_form"));
   const Result r = run_expect("section --config closed.yaml --csv S.csv", 0);
