@@ -365,13 +365,14 @@ MeshSpec rectangle_preset(const Section& section, int level) {
   MeshSpec spec;
   // The thin direction gets 2, 2, 4: an even count, so that a sensor at mid-height of a side
   // sits on a corner node (ccx sets a mid-side node to the mean of its corners: with 3 a
-  // side rosette read 12 % low under torsion). Coarse and medium elements are 1.5 times wider
-  // than thick, fine ones square (the side rosette's ccx strain then within 1 % under
-  // torsion, against 2 % low on the medium mesh; docs/fe-truth.md).
+  // side rosette read 11 % low under torsion). Coarse and medium elements are 1.5 times wider
+  // than thick, fine ones square and even in both directions (the side rosette's ccx strain
+  // then within 1 % under torsion, against 2 % low on the medium mesh; docs/fe-truth.md).
   const int thin = std::array{2, 2, 4}[level];
   const double ratio = std::max(rect.width(), rect.thickness()) / std::min(rect.width(), rect.thickness());
   const double aspect = std::array{1.5, 1.5, 1.0}[level];
-  const int wide = std::max(thin, static_cast<int>(std::lround(thin * std::min(ratio, 6.0) / aspect)));
+  const double across = thin * std::min(ratio, 6.0) / aspect;
+  const int wide = std::max(thin, static_cast<int>(level == 2 ? 2 * std::lround(across / 2) : std::lround(across)));
   spec.across_a = rect.width() >= rect.thickness() ? wide : thin;
   spec.across_b = rect.width() >= rect.thickness() ? thin : wide;
   spec.axial = std::array{24, 40, 64}[level];

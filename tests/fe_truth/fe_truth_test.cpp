@@ -62,6 +62,26 @@ TEST(FeMesh, RectangleSectionMatchesTheExactProperties) {
   EXPECT_NEAR(m.centroid_eta, 0.0, 1e-12);
 }
 
+TEST(FeMesh, RectanglePresetsAreEvenWhereSensorsSitAndFollowTheAspect) {
+  // (section width, thickness) -> (across_a, across_b) for coarse, medium, fine. Fine is even
+  // both ways (a mid-face sensor on a corner node), square elements, the long side capped at 6:1.
+  struct Case { double W, T; std::array<std::array<int, 2>, 3> counts; };
+  const std::vector<Case> cases{
+      {kW, kT, {{{5, 2}, {5, 2}, {16, 4}}}},        // Princeton, 4:1
+      {kT, kW, {{{2, 5}, {2, 5}, {4, 16}}}},        // the same standing up
+      {0.0125, 0.01, {{{2, 2}, {2, 2}, {6, 4}}}},   // 1.25:1, fine 5 rounded to even
+      {0.1, 0.01, {{{8, 2}, {8, 2}, {24, 4}}}},     // 10:1, capped at 6:1
+  };
+  for (const Case& c : cases) {
+    const RectangleSection rect(c.W, c.T);
+    for (int level = 0; level < 3; ++level) {
+      const MeshSpec spec = mesh_preset(rect, std::array{MeshDensity::coarse, MeshDensity::medium, MeshDensity::fine}[level]);
+      EXPECT_EQ(spec.across_a, c.counts[level][0]) << c.W << " x " << c.T << ", level " << level;
+      EXPECT_EQ(spec.across_b, c.counts[level][1]) << c.W << " x " << c.T << ", level " << level;
+    }
+  }
+}
+
 TEST(FeMesh, CircleOGridMatchesTheCircle) {
   const double d = 0.0725, R = d / 2;
   const CircleSection circle(d);

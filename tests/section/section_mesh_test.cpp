@@ -96,6 +96,12 @@ TEST(SectionMesh, DefaultSize) {
   EXPECT_DOUBLE_EQ(default_mesh_size(CircleShape{0.24}), 0.01);
   const SectionMesh m = mesh_section(RectangleShape{0.08, 0.08});
   EXPECT_EQ(m.elements.size(), 2u * 16 * 16);  // min side / 16
+  EXPECT_DOUBLE_EQ(default_mesh_size(RectangleShape{0.0127, 0.003175}), 0.003175 / 16);
+  // A 200:1 shim: min side / 16 would be about 100 000 triangles, past the limit; the default
+  // is capped so that it meshes.
+  const SectionMesh shim = mesh_section(RectangleShape{0.05, 0.00025});
+  EXPECT_LE(shim.elements.size(), 45000u);
+  EXPECT_GE(shim.elements.size(), 30000u);
 }
 
 namespace beamsense {
