@@ -448,7 +448,7 @@ void init_section(py::module_& m) {
       [](const py::object& shape) { return default_mesh_size(shape_arg(shape, "default_mesh_size: shape")); },
       py::arg("shape"),
       "The target element size [m] used when MeshOptions.size is 0: circle d/24, rectangle min side/16 (at least "
-      "sqrt(W T / 20000): about 40 000 triangles at most), box "
+      "sqrt(W T / 20000): a thin strip gets 40 000-54 000 triangles), box "
       "min(W, H)/24, hollow circle wall/3, NACA chord/60, polygon sqrt(area/200) (about 200 elements).");
   m.def("validate_polygon", &validate_polygon, py::arg("polygon"),
         "Checks a PolygonShape as mesh_section does; raises InputError naming the offending vertex or edges.");

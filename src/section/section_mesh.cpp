@@ -653,7 +653,8 @@ double default_mesh_size(const SectionShape& shape) {
           [](const HollowCircleShape& s) { return 0.5 * (s.outer_diameter - s.inner_diameter) / 3; },
           // min/16, not /8: g at the middle of the short side (a side rosette) is 0.7 % high at
           // /8 and 0.18 % at /16 (docs/section.md), enough to put Princeton's twist over 3 %.
-          // A thin strip is capped at about 40 000 triangles (2 W T / size^2): /16 alone would pass
+          // A thin strip is capped at 2 W T / size^2 = 40 000 (40 000-54 000 triangles with the walls
+          // and rounding, measured from 170:1 to 5000:1): /16 alone would pass
           // MeshOptions::max_elements from about 174:1 and refuse a size the user never set.
           [](const RectangleShape& s) {
             return std::max(std::min(s.width, s.thickness) / 16, std::sqrt(s.width * s.thickness / 20000.0));
